@@ -55,7 +55,7 @@ def paper_case(repeat: int = 7) -> dict[str, dict]:
             lambda: segments.segment_stiffness(MODEL, FREQUENCY, mesh), repeat),
         "fe.solve (assembly + solve + post-processing)": measure(
             lambda: fe.solve(MODEL, FREQUENCY, mesh), repeat),
-        "fe.solve given the segments": measure(lambda: fe.solve(None, None, segments=seg),
+        "fe.solve given the segments": measure(lambda: fe.solve(seg),
                                                  repeat),
         "wfe.analyse (all 512 segments, tracking)": measure(
             lambda: wfe.analyse(MODEL, FREQUENCY, mesh), repeat),

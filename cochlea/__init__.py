@@ -16,6 +16,8 @@ from . import (  # noqa: E402  (the public modules, see DESIGN.md)
     fe,
     mesh,
     parameters,
+    quantities,
+    readings,
     segments,
     study,
     sweeps,
@@ -24,8 +26,9 @@ from . import (  # noqa: E402  (the public modules, see DESIGN.md)
 )
 from .mesh import Mesh  # noqa: E402
 from .parameters import BoxModel  # noqa: E402
+from .readings import Reading  # noqa: E402
 from .study import Study  # noqa: E402
 
-__all__ = ["BoxModel", "Mesh", "Study", "claims", "decomposition", "dispersion", "elements",
-           "fe", "mesh", "parameters", "segments", "study", "sweeps", "wfe", "wkb",
-           "__version__"]
+__all__ = ["BoxModel", "Mesh", "Reading", "Study", "claims", "decomposition", "dispersion",
+           "elements", "fe", "mesh", "parameters", "quantities", "readings", "segments",
+           "study", "sweeps", "wfe", "wkb", "__version__"]

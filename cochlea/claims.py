@@ -1,29 +1,58 @@
-"""Every number and statement of the paper that the book checks, in one registry.
+"""Every statement of the paper that the book checks, and its verdict, in one registry.
 
-A :class:`Claim` holds the paper's words and value, the interval of values that reproduce
-it (with the reason for its width), the reading under which it is computed, the status we
-expect, and a function computing this book's value from a :class:`~cochlea.study.Study`.
-The chapters' check cells call :func:`check` (which raises :class:`ReproductionDrift` if
-the outcome is not the expected one, in either direction), and the reproduction report
-lists :func:`check_all`, so no number is written twice.
+Three layers:
 
-Status: ``"reproduced"`` (literal reading), ``"reading"`` (reproduced under the stated
-reading only), ``"not reproduced"`` (outside the interval; the chapter explains why).
+* A :class:`Sentence` is one statement of the paper, quoted, with the **interval** of values
+  that reproduce it. The interval follows from the sentence's wording alone, by one policy
+  (:func:`interval`), never from this book's value; every claim quoting a sentence shares
+  its interval.
+* A :class:`Claim` is one *meaning* of a sentence (a sentence such as "about x = 22 mm" can
+  mean several quantities) computed under one :class:`~cochlea.readings.Reading`. Claims
+  are declared next to their compute functions with the :func:`claim` decorator.
+* An :class:`Outcome` is a claim checked: the value, and its **status**: ``"reproduced"``
+  (inside the interval, computed with Table 1 read literally), ``"reading"`` (inside the
+  interval under another reading, named on the claim) or ``"not reproduced"``.
+
+:func:`check` raises :class:`ReproductionDrift` when the status is not the one the book
+states (in either direction), :class:`ClaimError` when the value is not finite, and
+:class:`ClaimError` when the computation used another reading than the claim declares
+(the study records every case it is asked for).
+
+The interval policy (:func:`interval`)
+--------------------------------------
+Let ``u`` be the unit of a stated number's last significant digit, counting at least two
+significant figures (so "22" has ``u = 1``, "0.14" ``u = 0.01``, "0.1" ``u = 0.01``, "100"
+``u = 10``). Then
+
+* a bare number ``X`` is reproduced by what rounds to it: ``[X - u/2, X + u/2]``;
+* "about X" by one unit either way: ``[X - u, X + u]``;
+* "of order X" by the same order of magnitude: ``[X / sqrt(10), X sqrt(10)]``;
+* "A to B" by ``[A, B]``; "at least X" by ``[X - u/2, inf)``; an exact count by ``[X, X]``;
+* a qualitative statement by a criterion written once for its wording
+  (:data:`CRITERIA`), shared by every claim using that wording.
 """
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from decimal import Decimal
 
 import numpy as np
 
-from . import fe, wfe
-from .dispersion import added_mass_exact, wavenumber_1d, wavenumber_high_frequency
+from . import quantities as q
+from . import wfe
+from .dispersion import wavenumber_high_frequency
+from .mesh import Mesh
+from .readings import FIG2, FIGURES, LITERAL, Reading
+from .segments import PlateWarning
 from .study import Study
 
-__all__ = ["Claim", "Outcome", "ReproductionDrift", "CLAIMS", "check", "check_all",
-           "agreement_limit", "report_markdown", "counts"]
+__all__ = ["Sentence", "Claim", "Outcome", "Outcomes", "ReproductionDrift", "ClaimError",
+           "SENTENCES", "CRITERIA", "CLAIMS", "interval", "claim", "check", "check_all",
+           "show", "report_markdown", "counts", "STATUSES"]
 
 MM = 1e-3
 STATUSES = ("reproduced", "reading", "not reproduced")
@@ -33,42 +62,623 @@ class ReproductionDrift(AssertionError):
     """A claim's outcome is not the one the book states."""
 
 
-@dataclass(frozen=True)
-class Claim:
-    """One checked statement of the paper.
+class ClaimError(ValueError):
+    """A claim could not be judged: a non-finite value, or a reading it does not declare."""
 
-    ``accept`` is the closed interval of this book's value (in ``unit``) that reproduces the
-    paper's statement; ``why`` says where its width comes from.
+
+# ---- the interval policy ----------------------------------------------------------------
+def _unit(number: str) -> float:
+    """The unit of the last significant digit of ``number``, at least two significant figures."""
+    d = Decimal(number.lstrip("+-−"))
+    if d == 0:
+        raise ValueError(f"cannot take the precision of {number!r}")
+    last = d.as_tuple().exponent                       # place of the last written digit
+    digits = d.normalize().as_tuple()
+    lead = digits.exponent + len(digits.digits) - 1    # place of the leading digit
+    last_sig = digits.exponent                         # last non-zero digit
+    place = min(int(last) if "." in number else last_sig, lead - 1)
+    return float(Decimal(10) ** place)
+
+
+def interval(wording: str, number: str = "", upper: str = "") -> tuple[float, float]:
+    """The interval of values that reproduce a stated number (the policy above).
+
+    Parameters
+    ----------
+    wording : {"bare", "about", "of order", "range", "at least", "exact"}
+    number : str
+        The number as the paper writes it (a minus sign may be ``-`` or ``−``).
+    upper : str
+        The upper end, for ``"range"``.
+    """
+    x = float(number.replace("−", "-"))
+    if wording == "exact":
+        return (x, x)
+    if wording == "range":
+        return (x, float(upper))
+    if wording == "of order":
+        lo, hi = sorted((x / math.sqrt(10), x * math.sqrt(10)))
+        return (lo, hi)
+    u = _unit(number)
+    if wording == "bare":
+        return (x - u / 2, x + u / 2)
+    if wording == "about":
+        return (x - u, x + u)
+    if wording == "at least":
+        return (x - u / 2, math.inf)
+    raise ValueError(f"unknown wording {wording!r}")
+
+
+#: Qualitative wordings and the criterion each stands for: (interval, why). One per wording.
+CRITERIA = {
+    "similar": ((0.0, 0.10), "relative difference of the wavenumbers within 10%"),
+    "good agreement": ((0.9, 1.1), "ratio within 10% of 1"),
+    "reasonable agreement": ((0.0, 6.0), "levels within 6 dB (a factor 2 in amplitude)"),
+    "much more negative": ((2.0, math.inf), "at least twice as negative"),
+    "somewhat smaller": ((0.5, 1.0), "a ratio below 1, by less than half"),
+    "very similar (place)": ((0.0, 1.0), "within 1 mm, the precision of the paper's places "
+                             "('about 22 mm')"),
+    "very similar (level)": ((0.0, 1.0), "within 1 dB"),
+    "very similar (phase)": ((0.8, 1.2), "phase slopes along x within 20% of each other "
+                             "(a genuine backward wave would give a ratio of -1)"),
+    "not significantly different": ((0.0, 0.01), "within 1%"),
+    "hardly affect": ((0.0, 1.0), "within 1 dB"),
+    "round-off": ((0.0, 1e-10), "exact up to the round-off of the double-precision solution"),
+    "in phase": ((-0.05, 1.0), "no sign change: the least real pressure above -5% of the "
+                 "largest"),
+    "both signs": ((3.0, 3.0), "all three waves with pressure of both signs (beyond 5% of "
+                   "the largest) in the chamber"),
+    "second bending mode": ((0.5, 1.0), "more than half of the radial shape in sin(2πy/B) "
+                            "where Re k is largest"),
+    "less rapid fall-off": ((0.0, math.inf), "over the first 1 mm apical of the FE peak (the "
+                            "precision of 'about 22 mm') the WKB falls by more dB than the FE"),
+    "converges": ((1.0, 1.0), "1 = the iteration converged"),
+}
+
+
+@dataclass(frozen=True)
+class Sentence:
+    """One statement of the paper and the interval that reproduces it.
+
+    Attributes
+    ----------
+    key : str
+    where : str
+        Section, equation or figure.
+    quote : str
+        The paper's words (shortened with "…" only).
+    stated : str
+        The value as the paper states it.
+    unit : str
+        The unit of the interval (and of every claim's value).
+    accept : tuple of float
+        The interval, from :func:`interval` or :data:`CRITERIA`.
+    why : str
+        How the interval follows from the wording.
     """
 
     key: str
     where: str
-    text: str
-    paper: str
+    quote: str
+    stated: str
     unit: str
     accept: tuple[float, float]
     why: str
-    expected: str
-    compute: Callable[[Study], float]
-    reading: str = "literal"
-    chapter: str = ""
 
-    def __post_init__(self):
+
+def _s(key, where, quote, stated, unit, wording, number="", upper="", why=None):
+    if wording in CRITERIA:
+        accept, reason = CRITERIA[wording]
+        why = why or f"'{wording}': {reason}"
+    else:
+        accept = interval(wording, number, upper)
+        why = why or {"bare": "as stated: what rounds to it (±½ unit of its last digit)",
+                      "about": "'about': ±1 unit of its last significant digit",
+                      "of order": "'of order': the same order of magnitude (×/÷ √10)",
+                      "range": "the stated range",
+                      "at least": "'at least': the stated bound, less rounding",
+                      "exact": "an exact count"}[wording]
+    return Sentence(key, where, quote, stated, unit, accept, why)
+
+
+_ADDED = interval("about", "0.27")
+SENTENCES: dict[str, Sentence] = {s.key: s for s in [
+    _s("h", "Table 1", "Effective height of fluid chamber h 4.1 mm", "4.1 mm", "mm", "bare",
+       "4.1"),
+    _s("added_mass", "Sec. II", "This is equal to 2ρ(a−b)/h, or about 0.27 kg/m²",
+       "about 0.27 kg/m²", "kg/m²", "about", "0.27"),
+    _s("mass_1d", "Sec. II", "in the 1D case, where this additional mass must be included "
+       "… m₀ is taken as 0.3 kg/m²", "0.03 + about 0.27 = 0.3 kg/m²", "kg/m²", "about",
+       "0.30", why="0.03 kg/m² plus the interval of 'about 0.27 kg/m²'"),
+    _s("similar_20", "Sec. II, Fig. 2", "For x less than about 20 mm … [wave 1] is similar "
+       "to that calculated using Eq. (7)", "about 20 mm", "mm", "about", "20",
+       why="'about': ±1 unit; the place up to which the roots are 'similar' (within 10%)"),
+    _s("order_1", "Sec. II, Fig. 2", "Beyond this position the imaginary part of the "
+       "wavenumber is negative, with an almost constant value of order −1 mm⁻¹",
+       "of order −1 mm⁻¹", "1/mm", "of order", "-1"),
+    _s("decay_1mm", "Sec. II", "decaying exponentially with an exponential decay length of "
+       "about 1 mm", "about 1 mm", "mm", "about", "1"),
+    _s("high_freq", "Sec. II", "in good agreement with the result obtained from Eq. (7) if "
+       "the high frequency limit for Z_BM(x) is taken", "good agreement", "ratio",
+       "good agreement"),
+    _s("wave2_base", "Sec. II", "[wave 2] has a significant imaginary component even at the "
+       "base, with a value of about (0.1 mm)⁻¹", "about 0.1 mm (decay length)", "mm", "about",
+       "0.1"),
+    _s("fe_added_mass", "Sec. III b", "[the added mass] is somewhat smaller for the FE grid "
+       "used here than it was for the analytic model in Sec. II", "somewhat smaller",
+       "ratio", "somewhat smaller"),
+    _s("n_waves", "Sec. III b", "There are thus 90 eigenvalues of the transfer matrix T",
+       "90", "", "exact", "90"),
+    _s("n_forward", "Sec. III b", "Only half of these will be propagating in the forward "
+       "direction", "45", "", "exact", "45"),
+    _s("only_wave1", "Sec. III b", "only the wave labelled 1 in Fig. 5 (a) has a small "
+       "imaginary part to its wavenumber at the base", "1 wave", "waves", "exact", "1",
+       why="an exact count; 'small': |Im k| below 1 mm⁻¹, the scale of Fig. 5(b)"),
+    _s("wave1_phase", "Sec. III b, Fig. 6", "a pressure distribution which is in phase "
+       "across each fluid chamber", "in phase", "min/max", "in phase"),
+    _s("waves234", "Sec. III b, Fig. 6", "waves 2 to 4 correspond to higher-order fluid "
+       "modes, whose pressure distributions have both positive and negative components in "
+       "each chamber", "3 of 3", "waves", "both signs"),
+    _s("wave5", "Sec. III b, Fig. 5c", "Wave 5 is due to the second bending mode of the BM",
+       "second bending mode", "fraction", "second bending mode"),
+    _s("apical_order", "Sec. III b", "the imaginary part of the wavenumber [of wave 1] at "
+       "apical positions is much more negative than for wave 2", "much more negative",
+       "ratio", "much more negative"),
+    _s("zeta", "Sec. III b", "if the effective damping ratio were greater than about 0.14 … "
+       "wave 1 had a less negative imaginary part than wave 2 at apical locations",
+       "about 0.14", "", "about", "0.14"),
+    _s("lambda_min", "Sec. III b", "The minimum wavelength of the slow wave is about 2.2 mm",
+       "about 2.2 mm", "mm", "about", "2.2"),
+    _s("re_k_peak", "Sec. III b", "the peak real wavenumber is about 2.9 mm⁻¹",
+       "about 2.9 mm⁻¹", "1/mm", "about", "2.9"),
+    _s("per_wavelength", "Sec. III b", "there are at least 32 elements per wavelength",
+       "at least 32", "elements", "at least", "32"),
+    _s("nx256_place", "Sec. III b", "256 longitudinal elements … gives results that are very "
+       "similar to those shown here", "very similar", "mm", "very similar (place)"),
+    _s("nx256_level", "Sec. III b", "256 longitudinal elements … gives results that are very "
+       "similar to those shown here", "very similar", "dB", "very similar (level)"),
+    _s("wkb_22", "Sec. III b, Fig. 3", "The results of the full finite element model are thus "
+       "in reasonable agreement with those predicted using only the slow wave up to about "
+       "x=22 mm", "about 22 mm", "mm", "about", "22"),
+    _s("falls_less", "Sec. III b, Fig. 3", "The less rapid fall off in the results of the "
+       "full finite element model just apical of the peak, compared those using the WKB "
+       "method", "less rapid fall-off", "dB", "less rapid fall-off"),
+    _s("completeness", "Sec. IV, Eq. (33)", "[the waves' contributions make up] the overall "
+       "modal BM velocity", "exact", "relative", "round-off"),
+    _s("wave1_wkb", "Sec. IV, Fig. 7", "The WKB result for wave 1 is seen to be in "
+       "reasonable agreement with the calculated contribution of this wave", "reasonable "
+       "agreement", "dB", "reasonable agreement"),
+    _s("peak_22", "Sec. IV, Fig. 7", "beyond the peak response at this frequency, at about "
+       "22 mm along the cochlea, where the contribution of wave 2 begins to dominate",
+       "about 22 mm", "mm", "about", "22"),
+    _s("backward_10_20", "Sec. IV", "The amplitude of the backwards travelling slow wave … is "
+       "only 10 dB to 20 dB below that of the forward travelling wave", "10 dB to 20 dB",
+       "dB", "range", "10", "20"),
+    _s("backward_phase", "Sec. IV", "its phase, tellingly, is also very similar to that of "
+       "the forward travelling wave", "very similar", "slope ratio", "very similar (phase)"),
+    _s("k_unchanged", "Sec. IV", "the wavenumber distributions calculated from the "
+       "eigenvalues of the transfer matrix for c(n) and d(n) are not significantly "
+       "different", "not significantly different", "relative", "not significantly different"),
+    _s("iteration", "Sec. IV", "This new transfer matrix must be calculated for each "
+       "individual mode using an iterative procedure", "converges (implied)", "converged",
+       "converges"),
+    _s("forward_hardly", "Sec. IV", "The changes to these new eigenvectors hardly affect the "
+       "estimated amplitudes of the forward going waves", "hardly affected", "dB",
+       "hardly affect"),
+    _s("backward_100", "Sec. IV", "so that its amplitude [is] now about 100 dB less than "
+       "that of the forward going waves", "about 100 dB", "dB", "about", "100"),
+]}
+_MASS_1D = (0.03 + _ADDED[0], 0.03 + _ADDED[1])
+SENTENCES["mass_1d"] = Sentence(**{**SENTENCES["mass_1d"].__dict__, "accept": _MASS_1D})
+
+
+# ---- claims -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Claim:
+    """One meaning of a :class:`Sentence`, computed under one reading.
+
+    Attributes
+    ----------
+    key : str
+    sentence : Sentence
+    meaning : str
+        Which quantity this claim takes the sentence to state.
+    reading : Reading
+        The reading its computation uses (checked when it runs).
+    expected : str
+        The status the book states, one of :data:`STATUSES`.
+    chapter : str
+        The chapter that checks and explains it.
+    compute : callable
+        ``compute(study, reading) -> float`` in ``sentence.unit``.
+    """
+
+    key: str
+    sentence: Sentence
+    meaning: str
+    reading: Reading
+    expected: str
+    chapter: str
+    compute: Callable[[Study, Reading], float] = field(repr=False)
+
+    def __post_init__(self) -> None:
         if self.expected not in STATUSES:
             raise ValueError(f"expected must be one of {STATUSES}, got {self.expected!r}")
+        if self.expected == "reproduced" and not self.reading.literal:
+            raise ValueError(f"claim {self.key!r}: 'reproduced' is for Table 1 read literally, "
+                             f"but its reading is {self.reading.label}")
+        if self.expected == "reading" and self.reading.literal:
+            raise ValueError(f"claim {self.key!r}: 'reading' needs a non-literal reading")
 
 
+CLAIMS: dict[str, Claim] = {}
+
+
+def claim(sentence: str, meaning: str, chapter: str, **expect: str):
+    """Declare the claims of a compute function ``f(study, reading) -> float``.
+
+    ``expect`` maps each claim's key to its expected status; the key's suffix names its
+    reading: ``key`` alone is Table 1 read literally, ``key@figures`` the FE figures'
+    reading (:data:`~cochlea.readings.FIGURES`), ``key@fig2`` Fig. 2's
+    (:data:`~cochlea.readings.FIG2`), ``key@1ch-added`` etc. any other.
+    """
+    def register(f):
+        for key, status in expect.items():
+            reading = _reading_of(key)
+            if key in CLAIMS:
+                raise ValueError(f"claim {key!r} is declared twice")
+            CLAIMS[key] = Claim(key, SENTENCES[sentence], meaning, reading, status, chapter, f)
+        return f
+    return register
+
+
+def _reading_of(key: str) -> Reading:
+    if "@" not in key:
+        return LITERAL
+    tag = key.split("@", 1)[1]
+    named = {"figures": FIGURES, "fig2": FIG2}
+    if tag in named:
+        return named[tag]
+    ch, stiffness = tag.split("-", 1)
+    return Reading(int(ch.rstrip("ch")), stiffness)
+
+
+# ---- Sec. II ------------------------------------------------------------------------------
+def _x_fine(study: Study) -> np.ndarray:
+    return np.linspace(0.0, study.model(("analytic", LITERAL)).length, 3501)
+
+
+@claim("h", "h = π²WH/(8B) from Table 1's W, H, B", "wavenumbers", h="reproduced")
+def _h(study, reading):
+    return study.model(("analytic", reading)).effective_height / MM
+
+
+@claim("added_mass", "the k → 0 limit of Eq. (8)", "wavenumbers", added_mass="reproduced")
+def _added_mass(study, reading):
+    return study.model(("analytic", reading)).added_mass
+
+
+@claim("mass_1d", "0.03 kg/m² + the k → 0 limit of Eq. (8)", "wavenumbers",
+       mass_1d="reproduced")
+def _mass_1d(study, reading):
+    m = study.model(("analytic", reading))
+    return m.bm_mass + m.added_mass
+
+
+@claim("similar_20", "the place up to which wave 1 (Eq. 9, followed continuously) is within "
+       "10% of the 1D root (Eq. 7)", "wavenumbers", similar_20="not reproduced",
+       **{"similar_20@fig2": "reading"})
+def _similar_to_1d_until(study, reading):
+    x = _x_fine(study)
+    k3 = study.analytic_roots(reading, x)[:, 0]
+    k1 = study.one_d_root(x)
+    bad = np.nonzero(np.abs(k3 - k1) > 0.1 * np.abs(k1))[0]
+    return float(x[bad[0]] / MM) if len(bad) else float(x[-1] / MM)
+
+
+def _apical_wave1(study, reading, order):
+    k = study.analytic_roots(reading, np.array([study.model(("analytic", reading)).length]))[0]
+    if order == "attenuation":
+        k = k[np.argsort(-k.imag)]
+    return k[0]
+
+
+@claim("order_1", "wave 1's Im k at the apex, roots followed continuously", "wavenumbers",
+       order_1_continuous="not reproduced", **{"order_1_continuous@fig2": "not reproduced"})
+def _order_continuous(study, reading):
+    return float(_apical_wave1(study, reading, "continuous").imag * MM)
+
+
+@claim("order_1", "wave 1's Im k at the apex, roots labelled by attenuation (wave 1 = the "
+       "least attenuated at each x)", "wavenumbers", order_1_attenuation="reproduced",
+       **{"order_1_attenuation@fig2": "reading"})
+def _order_attenuation(study, reading):
+    return float(_apical_wave1(study, reading, "attenuation").imag * MM)
+
+
+@claim("decay_1mm", "1/|Im k| of wave 1 at the apex, roots labelled by attenuation",
+       "wavenumbers", decay_1mm="not reproduced", **{"decay_1mm@fig2": "not reproduced"})
+def _decay_length(study, reading):
+    return float(-1 / _apical_wave1(study, reading, "attenuation").imag / MM)
+
+
+@claim("high_freq", "wave 1's apical Im k (labelled by attenuation) over Eq. (7)'s limit "
+       "Z_BM → iωm₀ with the 1D mass 0.3 kg/m²", "wavenumbers",
+       high_freq="reproduced", **{"high_freq@fig2": "reading"})
+def _high_freq(study, reading):
+    limit = wavenumber_high_frequency(study.model(("one_d", LITERAL)))
+    return float(_apical_wave1(study, reading, "attenuation").imag / limit.imag)
+
+
+@claim("wave2_base", "1/|Im k| of wave 2 at the base", "wavenumbers",
+       wave2_base="reproduced")
+def _wave2_base(study, reading):
+    return float(-1 / study.analytic_roots(reading, np.array([0.0]))[0, 1].imag / MM)
+
+
+# ---- Sec. III a --------------------------------------------------------------------------
+@claim("fe_added_mass", "the grid's added mass over Sec. II's (Eq. 8)", "full_fe",
+       fe_added_mass_eq8="not reproduced")
+def _fe_added_vs_eq8(study, reading):
+    return q.added_mass_grid(study, reading.chambers) / q.added_mass_eq8(reading.chambers)
+
+
+@claim("fe_added_mass", "the grid's added mass over the exact 3D potential-flow value "
+       "(the analytic model taken as exact, not Eq. 8)", "full_fe",
+       fe_added_mass_exact="reproduced")
+def _fe_added_vs_exact(study, reading):
+    return q.added_mass_grid(study, reading.chambers) / q.added_mass_exact_3d(reading.chambers)
+
+
+@claim("peak_22", "the place of the FE response peak", "full_fe",
+       peak="not reproduced", **{"peak@figures": "not reproduced",
+                                 "peak@1ch-added": "not reproduced"})
+def _peak(study, reading):
+    return q.peak_place(study, reading)
+
+
+def _on_half_mesh(study, reading, quantity):
+    m = study.mesh
+    half = Mesh(nx=m.nx // 2, ny_bm=m.ny_bm, ny_rest=m.ny_rest, nz=m.nz)
+    with warnings.catch_warnings():
+        # On 256 segments the BM slices are longer than the plate elements are wide, and the
+        # non-conforming ACM slice has a spurious mode 2% below its radial one (PlateWarning).
+        # The stiffness is calibrated on the radial mode, so the FE response does not depend
+        # on it (segments.radial_eigenvalue); the full FE chapter explains this in prose.
+        warnings.simplefilter("ignore", PlateWarning)
+        return quantity(study, reading, half)
+
+
+@claim("nx256_place", "|peak place on 256 segments − on 512|", "full_fe",
+       nx256_place="reproduced", **{"nx256_place@figures": "reading"})
+def _nx256_place(study, reading):
+    return abs(q.peak_place(study, reading) - _on_half_mesh(study, reading, q.peak_place))
+
+
+@claim("nx256_level", "|peak level on 256 segments − on 512|", "full_fe",
+       nx256_level="reproduced", **{"nx256_level@figures": "reading"})
+def _nx256_level(study, reading):
+    return abs(q.peak_level(study, reading) - _on_half_mesh(study, reading, q.peak_level))
+
+
+# ---- Sec. III b --------------------------------------------------------------------------
+@claim("n_waves", "eigenvalues of T(n)", "wfe", n_waves="reproduced")
+def _n_waves(study, reading):
+    return float(study.waves(reading).n_waves)
+
+
+@claim("n_forward", "forward waves (|λ| < 1)", "wfe", n_forward="reproduced")
+def _n_forward(study, reading):
+    return float(study.waves(reading).k.shape[1])
+
+
+@claim("only_wave1", "forward waves with |Im k| < 1 mm⁻¹ at the base", "wfe",
+       only_wave1="reproduced", **{"only_wave1@figures": "reading"})
+def _count_small_imk_at_base(study, reading):
+    k = study.waves(reading).k[0]
+    return float(np.sum(np.abs(k.imag) < 1.0 / MM))
+
+
+def _real_pressure(w, j, x=20 * MM):
+    n = int(np.searchsorted(w.x, x))
+    p = w.phi[n, :, j]
+    return (p * np.exp(-1j * np.angle(p[np.abs(p).argmax()]))).real
+
+
+@claim("wave1_phase", "least over largest real pressure of wave 1 at 20 mm (Fig. 6)", "wfe",
+       wave1_phase="not reproduced", **{"wave1_phase@figures": "reading"})
+def _wave1_in_phase(study, reading):
+    p = _real_pressure(study.waves(reading), 0)
+    return float(p.min() / np.abs(p).max())
+
+
+@claim("waves234", "how many of waves 2-4 have pressure of both signs in the chamber at "
+       "20 mm (Fig. 6)", "wfe", waves234="reproduced", **{"waves234@figures": "reading"})
+def _fluid_sign_changes(study, reading):
+    w = study.waves(reading)
+    count = 0
+    for j in (1, 2, 3):
+        p = _real_pressure(w, j)
+        count += int(p.max() > 0.05 * np.abs(p).max() and p.min() < -0.05 * np.abs(p).max())
+    return float(count)
+
+
+@claim("wave5", "share of sin(2πy/B) in wave 5's radial shape where its Re k is largest",
+       "wfe", wave5="reproduced", **{"wave5@figures": "reading"})
+def _wave5_bending(study, reading):
+    w = study.waves(reading)
+    col = wfe.select_waves(w)[4]
+    frac = wfe.radial_bending_fraction(w, 2)[:, col]
+    return float(frac[int(np.argmax(w.k[:, col].real))])
+
+
+@claim("apical_order", "Im k₁ / Im k₂ in the last segment", "wfe",
+       apical_order="reproduced", **{"apical_order@figures": "reading"})
+def _apical_ratio(study, reading):
+    k = study.waves(reading).k[-1]
+    return float(k[0].imag / k[1].imag)
+
+
+@claim("zeta", "the damping ratio at which wave 1's apical Im k crosses wave 2's (WFE, "
+       "bisection to 0.002)", "wfe", zeta="not reproduced",
+       **{"zeta@figures": "not reproduced", "zeta@1ch-added": "reading"})
+def _damping_threshold(study, reading):
+    return q.damping_threshold(study, reading)
+
+
+@claim("re_k_peak", "the tracked slow wave's largest Re k", "wfe",
+       re_k_peak="not reproduced", **{"re_k_peak@figures": "not reproduced"})
+def _peak_re_k1(study, reading):
+    return q.largest_re_k(study, reading)
+
+
+@claim("lambda_min", "2π / (the slow wave's largest Re k)", "wfe",
+       lambda_min="not reproduced", **{"lambda_min@figures": "not reproduced"})
+def _min_wavelength(study, reading):
+    return float(2 * np.pi / q.largest_re_k(study, reading))
+
+
+@claim("per_wavelength", "segments per slow-wave wavelength where it is shortest", "wfe",
+       per_wavelength="not reproduced", **{"per_wavelength@figures": "not reproduced"})
+def _elements_per_wavelength(study, reading):
+    return q.elements_per_wavelength(study, reading)
+
+
+@claim("wkb_22", "where the WKB slow wave departs from the FE by 6 dB ('reasonable "
+       "agreement')", "wfe", wkb_22="not reproduced",
+       **{"wkb_22@figures": "not reproduced", "wkb_22@1ch-added": "reading"})
+def _wkb_agreement(study, reading):
+    return q.wkb_departure(study, reading, 6.0)
+
+
+@claim("wkb_22", "where the WKB slow wave, scaled to the FE at 1 mm, departs from it by 6 dB",
+       "wfe", wkb_22_normalised="not reproduced",
+       **{"wkb_22_normalised@figures": "not reproduced",
+          "wkb_22_normalised@1ch-added": "reading"})
+def _wkb_agreement_normalised(study, reading):
+    return q.wkb_departure(study, reading, 6.0, normalised=True)
+
+
+@claim("falls_less", "WKB fall minus FE fall over the first 1 mm apical of the FE peak", "wfe",
+       falls_less="reproduced", **{"falls_less@figures": "reading"})
+def _fe_falls_less(study, reading):
+    r = study.fe(reading)
+    v = study.wkb(reading)
+    x0 = q.peak_place(study, reading) * MM
+    level = 20 * np.log10(np.abs(r.v_bm))
+    lw = 20 * np.log10(np.abs(v))
+    fe_fall = np.interp(x0, r.x, level) - np.interp(x0 + MM, r.x, level)
+    wkb_fall = np.interp(x0, r.x, lw) - np.interp(x0 + MM, r.x, lw)
+    return float(wkb_fall - fe_fall)
+
+
+# ---- Sec. IV -----------------------------------------------------------------------------
+@claim("completeness", "max |Σ of all 90 contributions − FE| / max |FE|", "decomposition",
+       completeness="reproduced", **{"completeness@figures": "reading"})
+def _completeness(study, reading):
+    return study.decomposition(reading).residual()
+
+
+def _window(study, reading):
+    """From 5 mm (past the base, where the WKB parameter exceeds 1) to the FE peak, m."""
+    return 5 * MM, q.peak_place(study, reading) * MM
+
+
+@claim("wave1_wkb", "largest |level of wave 1's contribution − WKB| from 5 mm to the FE peak",
+       "decomposition", wave1_wkb="reproduced", **{"wave1_wkb@figures": "reading"})
+def _wave1_vs_wkb(study, reading):
+    d = study.decomposition(reading)
+    x0, x1 = _window(study, reading)
+    sel = (d.x > x0) & (d.x < x1)
+    v = study.wkb(reading)
+    return float(np.max(np.abs(20 * np.log10(np.abs(d.forward[sel, 0]) / np.abs(v[sel])))))
+
+
+@claim("peak_22", "where wave 2's contribution first exceeds wave 1's", "decomposition",
+       wave2_takeover="not reproduced",
+       **{"wave2_takeover@figures": "not reproduced", "wave2_takeover@1ch-added": "reading"})
+def _wave2_takes_over(study, reading):
+    return q.wave2_takeover(study, reading)
+
+
+@claim("backward_10_20", "median level of the forward over the backward slow wave, 5 mm to "
+       "the peak (plain WFE eigenvectors)", "decomposition",
+       backward_level="reproduced", **{"backward_level@figures": "reading"})
+def _backward_level(study, reading):
+    return q.backward_level(study, reading)
+
+
+@claim("backward_phase", "median ratio of the backward to the forward slow wave's phase "
+       "slope along x, 5 mm to the peak", "decomposition",
+       backward_phase="reproduced", **{"backward_phase@figures": "reading"})
+def _backward_phase(study, reading):
+    d = study.decomposition(reading)
+    x0, x1 = _window(study, reading)
+    sel = (d.x > x0) & (d.x < x1)
+    slope_f = np.gradient(np.unwrap(np.angle(d.forward[sel, 0])))
+    slope_b = np.gradient(np.unwrap(np.angle(d.backward[sel, 0])))
+    return float(np.median(slope_b / slope_f))
+
+
+def _k_change(study, reading, iterate, cols):
+    _, norm = study.decomposition_wkb(reading, iterate=iterate)
+    w = study.waves(reading)
+    cols = wfe.select_waves(w)[cols]
+    return float(np.max(np.abs(norm.k[:, cols] - w.k[:, cols]) / np.abs(w.k[:, cols])))
+
+
+@claim("k_unchanged", "largest relative change of waves 1-5's k, normalised with the plain "
+       "WFE wavenumbers (one step)", "decomposition",
+       k_unchanged="not reproduced", **{"k_unchanged@figures": "not reproduced"})
+def _k_unchanged_one_step(study, reading):
+    return _k_change(study, reading, False, slice(0, 5))
+
+
+@claim("k_unchanged", "largest relative change of waves 2-5's k, iterated to convergence "
+       "(the slow wave's iteration does not converge: next claim)", "decomposition",
+       k_unchanged_iterated="reproduced", **{"k_unchanged_iterated@figures": "reading"})
+def _k_unchanged_iterated(study, reading):
+    return _k_change(study, reading, True, slice(1, 5))
+
+
+@claim("iteration", "whether the slow wave's iteration converges", "decomposition",
+       iteration="not reproduced", **{"iteration@figures": "not reproduced"})
+def _slow_wave_iteration(study, reading):
+    _, norm = study.decomposition_wkb(reading, iterate=True)
+    return float(norm.converged[0])
+
+
+@claim("forward_hardly", "largest change of the forward slow wave's level, 5 mm to the peak, "
+       "WKB-normalised (one step) against plain", "decomposition",
+       forward_hardly="reproduced", **{"forward_hardly@figures": "not reproduced"})
+def _forward_unchanged_wkb(study, reading):
+    d, _ = study.decomposition_wkb(reading)
+    plain = study.decomposition(reading)
+    x0, x1 = _window(study, reading)
+    sel = (d.x > x0) & (d.x < x1)
+    return float(np.max(np.abs(20 * np.log10(np.abs(d.forward[sel, 0])
+                                             / np.abs(plain.forward[sel, 0])))))
+
+
+@claim("backward_100", "median level of the forward over the backward slow wave, 5 mm to "
+       "the peak, WKB-normalised eigenvectors (one step)", "decomposition",
+       backward_level_wkb="not reproduced", **{"backward_level_wkb@figures": "not reproduced"})
+def _backward_level_wkb(study, reading):
+    return study.decomposition_wkb(reading)[0].backward_level(_window(study, reading))
+
+
+# ---- checking --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Outcome:
-    """The result of checking a :class:`Claim`."""
+    """The result of checking a :class:`Claim`: its value and status."""
 
     claim: Claim
     value: float
 
     @property
     def holds(self) -> bool:
-        """Whether the value lies in the claim's accepted interval."""
-        lo, hi = self.claim.accept
+        """Whether the value lies in the sentence's interval."""
+        lo, hi = self.claim.sentence.accept
         return bool(lo <= self.value <= hi)
 
     @property
@@ -76,387 +686,63 @@ class Outcome:
         """"reproduced", "reading" or "not reproduced"."""
         if not self.holds:
             return "not reproduced"
-        return "reproduced" if self.claim.reading == "literal" else "reading"
+        return "reproduced" if self.claim.reading.literal else "reading"
+
+    def cells(self) -> list[str]:
+        """``[claim, paper, here, accepted, reading, status]`` as text."""
+        c, s = self.claim, self.claim.sentence
+        lo, hi = s.accept
+        return [f"{s.where}: {c.meaning}", s.stated, _fmt(self.value, s.unit),
+                f"[{_num(lo)}, {_num(hi)}] ({s.why})",
+                "Table 1 literally" if c.reading.literal else c.reading.label, self.status]
 
     def __str__(self) -> str:
-        c = self.claim
-        lo, hi = c.accept
-        return (f"[{c.key}] {c.where}: {c.text}\n"
-                f"  paper: {c.paper}   here: {self.value:.4g} {c.unit}   "
-                f"accepted: [{lo:.4g}, {hi:.4g}] {c.unit} ({c.why})\n"
-                f"  reading: {c.reading}   ->  {self.status.upper()}")
+        claim_, paper, here, accepted, reading, status = self.cells()
+        return (f"[{self.claim.key}] {claim_}\n  paper: {paper}   here: {here}\n"
+                f"  accepted: {accepted}\n  reading: {reading}  ->  {status.upper()}")
 
-    def _repr_pretty_(self, p, cycle):  # IPython display
+    def _repr_pretty_(self, p, cycle):  # IPython text display
         p.text(str(self))
 
 
-def agreement_limit(x, v_ref, v_test, tol_db: float = 6.0, start: float = 5e-3) -> float:
-    """First position beyond ``start`` where two responses differ by more than ``tol_db``.
-
-    Levels ``20 log10 |v|``; returns the position (m) just before the first exceedance, or
-    the last position if they never differ by that much.
-    """
-    x = np.asarray(x)
-    diff = np.abs(20 * np.log10(np.abs(v_test) / np.abs(v_ref)))
-    bad = np.nonzero((x > start) & (diff > tol_db))[0]
-    return float(x[bad[0] - 1] if len(bad) else x[-1])
+def _num(v: float) -> str:
+    return "∞" if v == math.inf else "−∞" if v == -math.inf else f"{v:.4g}"
 
 
-# ---- compute functions ------------------------------------------------------------------
-def _x_fine(study: Study) -> np.ndarray:
-    return np.linspace(0.0, study.model("analytic").length, 3501)
+def _fmt(v: float, unit: str) -> str:
+    return f"{_num(v)} {unit}".strip()
 
 
-def _similar_to_1d_until(study: Study, case: str) -> float:
-    x = _x_fine(study)
-    k3 = study.analytic_roots(case, x)[:, 0]
-    k1 = wavenumber_1d(study.model("one_d"), x, study.frequency)
-    bad = np.nonzero(np.abs(k3 - k1) > 0.1 * np.abs(k1))[0]
-    return float(x[bad[0]] / MM) if len(bad) else float(x[-1] / MM)
+_TABLE_CSS = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.9em;"
+              "white-space:normal;overflow-wrap:anywhere")
 
 
-def _apical_imk_wave1(study: Study, case: str, order: str) -> float:
-    k = study.analytic_roots(case, np.array([study.model(case).length]))[0]
-    if order == "attenuation":
-        k = k[np.argsort(-k.imag)]
-    return float(k[0].imag * MM)
+class Outcomes(list):
+    """Checked claims; shows itself in a notebook as a small table that wraps its text."""
 
+    def _repr_html_(self) -> str:
+        import html
 
-def _peak(study: Study, case: str, **kw) -> float:
-    r = study.fe(case, **kw)
-    return fe.peak(r.x, r.v_bm)[0] / MM
+        head = ("claim", "paper", "here", "accepted (why)", "reading", "status")
+        widths = (30, 11, 10, 25, 14, 10)
+        cols = "".join(f'<col style="width:{w}%">' for w in widths)
+        rows = ["<tr>" + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
+                + "</tr>"]
+        for o in self:
+            cells = o.cells()
+            cells[-1] = f"<b>{cells[-1]}</b>"
+            rows.append("<tr>" + "".join(
+                f'<td style="vertical-align:top;text-align:left">'
+                f'{c if i == 5 else html.escape(c)}</td>'
+                for i, c in enumerate(cells)) + "</tr>")
+        return (f'<table class="claims" style="{_TABLE_CSS}"><colgroup>{cols}</colgroup>'
+                + "".join(rows) + "</table>")
 
+    def __str__(self) -> str:
+        return "\n\n".join(str(o) for o in self)
 
-def _peak_diff(study: Study, what: int) -> float:
-    from .mesh import Mesh
-
-    a = study.fe("fe_reading")
-    b = study.fe("fe_reading", mesh=Mesh(nx=study.mesh.nx // 2, ny_bm=study.mesh.ny_bm,
-                                         ny_rest=study.mesh.ny_rest, nz=study.mesh.nz))
-    pa, pb = fe.peak(a.x, a.v_bm), fe.peak(b.x, b.v_bm)
-    return abs(pa[what] - pb[what]) / (MM if what == 0 else 1.0)
-
-
-def _count_small_imk_at_base(study: Study) -> float:
-    k = study.waves("fe_reading").k[0]
-    return float(np.sum(np.abs(k.imag) < 1.0 / MM))
-
-
-def _fluid_sign_changes(study: Study) -> float:
-    """How many of waves 2-4 have a pressure that changes sign within a chamber at 20 mm."""
-    w = study.waves("fe_reading")
-    n = int(np.searchsorted(w.x, 20 * MM))
-    count = 0
-    for j in (1, 2, 3):
-        p = w.phi[n, :, j]
-        p = (p * np.exp(-1j * np.angle(p[np.abs(p).argmax()]))).real
-        count += int(p.max() > 0.05 * np.abs(p).max() and p.min() < -0.05 * np.abs(p).max())
-    return float(count)
-
-
-def _wave1_in_phase(study: Study) -> float:
-    w = study.waves("fe_reading")
-    n = int(np.searchsorted(w.x, 20 * MM))
-    p = w.phi[n, :, 0]
-    p = (p * np.exp(-1j * np.angle(p[np.abs(p).argmax()]))).real
-    return float(p.min() / np.abs(p).max())
-
-
-def _wave5_bending(study: Study) -> float:
-    w = study.waves("fe_reading")
-    sel = wfe.select_waves(w)
-    frac = wfe.radial_bending_fraction(w, 2)[:, sel[4]]
-    n = int(np.argmax(w.k[:, sel[4]].real))
-    return float(frac[n])
-
-
-def _peak_re_k1(study: Study) -> float:
-    return float(study.waves("fe_reading").k[:, 0].real.max() * MM)
-
-
-def _min_wavelength(study: Study) -> float:
-    return float(2 * np.pi / study.waves("fe_reading").k[:, 0].real.max() / MM)
-
-
-def _elements_per_wavelength(study: Study) -> float:
-    w = study.waves("fe_reading")
-    return float(2 * np.pi / w.k[:, 0].real.max() / w.delta)
-
-
-def _wkb_agreement(study: Study) -> float:
-    r = study.fe("fe_reading")
-    return agreement_limit(r.x, r.v_bm, study.wkb("fe_reading")) / MM
-
-
-def _fe_minus_wkb_beyond_peak(study: Study) -> float:
-    """How much further the WKB has fallen than the FE where the FE is 40 dB below its peak.
-
-    Both falls are measured from the FE peak's place, in dB; positive: the FE falls off
-    less rapidly.
-    """
-    r = study.fe("fe_reading")
-    v = study.wkb("fe_reading")
-    level = 20 * np.log10(np.abs(r.v_bm))
-    n0 = int(np.argmax(level))
-    n1 = n0 + int(np.argmax(level[n0:] < level[n0] - 40))
-    wkb_fall = 20 * np.log10(abs(v[n0]) / abs(v[n1]))
-    return float(wkb_fall - (level[n0] - level[n1]))
-
-
-def _damping_threshold(study: Study) -> float:
-    return study.damping_threshold("fe_reading", "wfe")
-
-
-def _wfe_apical_gap(study: Study) -> float:
-    k = study.waves("fe_reading").k[-1]
-    return float((k[0].imag - k[1].imag) * MM)
-
-
-def _completeness(study: Study) -> float:
-    return study.decomposition("fe_reading").residual()
-
-
-def _peak_window(study: Study) -> tuple[float, float]:
-    """From 5 mm (past the stapes' near field) to the FE response peak, m."""
-    r = study.fe("fe_reading")
-    return 5 * MM, fe.peak(r.x, r.v_bm)[0]
-
-
-def _wave1_vs_wkb(study: Study) -> float:
-    d = study.decomposition("fe_reading")
-    x0, x1 = _peak_window(study)
-    sel = (d.x > x0) & (d.x < x1)
-    v = study.wkb("fe_reading")
-    return float(np.max(np.abs(20 * np.log10(np.abs(d.forward[sel, 0]) / np.abs(v[sel])))))
-
-
-def _wave2_takes_over(study: Study) -> float:
-    d = study.decomposition("fe_reading")
-    xp = _peak_window(study)[1]
-    over = np.nonzero((d.x > xp) & (np.abs(d.forward[:, 1]) > np.abs(d.forward[:, 0])))[0]
-    return float(d.x[over[0]] / MM) if len(over) else float("nan")
-
-
-def _backward_level(study: Study) -> float:
-    return study.decomposition("fe_reading").backward_level(_peak_window(study))
-
-
-def _backward_phase(study: Study) -> float:
-    """Median ratio of the backward to the forward slow wave's phase slope along x.
-
-    +1: the "backward" component's phase runs like the forward wave's (the paper's
-    'tellingly similar' phase); -1 would be a genuine backward-travelling wave.
-    """
-    d = study.decomposition("fe_reading")
-    x0, x1 = _peak_window(study)
-    sel = (d.x > x0) & (d.x < x1)
-    slope_f = np.gradient(np.unwrap(np.angle(d.forward[sel, 0])))
-    slope_b = np.gradient(np.unwrap(np.angle(d.backward[sel, 0])))
-    return float(np.median(slope_b / slope_f))
-
-
-def _backward_level_wkb(study: Study) -> float:
-    return study.decomposition_wkb("fe_reading")[0].backward_level(_peak_window(study))
-
-
-def _forward_unchanged_wkb(study: Study) -> float:
-    d, _ = study.decomposition_wkb("fe_reading")
-    plain = study.decomposition("fe_reading")
-    x0, x1 = _peak_window(study)
-    sel = (d.x > x0) & (d.x < x1)
-    return float(np.max(np.abs(20 * np.log10(np.abs(d.forward[sel, 0])
-                                             / np.abs(plain.forward[sel, 0])))))
-
-
-def _wkb_k_unchanged(study: Study) -> float:
-    _, norm = study.decomposition_wkb("fe_reading", iterate=True)
-    w = study.waves("fe_reading")
-    cols = wfe.select_waves(w)[1:]
-    return float(np.max(np.abs(norm.k[:, cols] - w.k[:, cols]) / np.abs(w.k[:, cols])))
-
-
-def _slow_wave_iteration(study: Study) -> float:
-    _, norm = study.decomposition_wkb("fe_reading", iterate=True)
-    return float(norm.converged[0])
-
-
-_PEAK_WHY = ("'about 22 mm' read off Fig. 3 whose axis spans 35 mm: ±1 mm")
-CLAIMS: dict[str, Claim] = {c.key: c for c in [
-    # ---- Sec. II -----------------------------------------------------------------------
-    Claim("h", "Table 1 / Eq. (6)", "effective height h = π²WH/(8B)", "4.1 mm", "mm",
-          (4.05, 4.15), "the paper's rounding to 2 digits", "reproduced",
-          lambda s: s.model("analytic").effective_height / MM, chapter="wavenumbers"),
-    Claim("added_mass", "Sec. II", "fluid added mass 2ρ(a−b)/h", "about 0.27 kg/m²", "kg/m²",
-          (0.255, 0.285), "'about': the paper's value ±0.015 (rounding of 0.26-0.28)",
-          "reproduced", lambda s: s.model("analytic").added_mass, chapter="wavenumbers"),
-    Claim("mass_1d", "Sec. II", "1D mass = 3D mass + added mass", "0.3 kg/m²", "kg/m²",
-          (0.28, 0.32), "0.03 + 0.27 rounded", "reproduced",
-          lambda s: s.model("analytic").bm_mass + s.model("analytic").added_mass,
-          chapter="wavenumbers"),
-    Claim("wave2_decay_base", "Sec. II, Eq. (14)", "wave 2 decays over about 0.1 mm at the base "
-          "(k ≈ −i/√b)", "0.1 mm", "mm", (0.095, 0.105), "1/√b = 0.1 mm exactly; ±5% for "
-          "the BM coupling", "reproduced",
-          lambda s: -1 / s.analytic_roots("analytic", np.array([0.0]))[0, 1].imag / MM,
-          chapter="wavenumbers"),
-    Claim("imk_1d_apex", "Sec. II", "1D slow wave: apical Im k 'of order −1 mm⁻¹'",
-          "≈ −1 mm⁻¹", "1/mm", (-2.0, -0.5), "'of order': within a factor 2", "reproduced",
-          lambda s: float(np.asarray(_wk1d(s))[-1].imag * MM), chapter="wavenumbers"),
-    Claim("imk_1d_high_freq", "Sec. II", "apical 1D Im k agrees with the limit Z_BM → iωm₀ of "
-          "Eq. (7)", "agreement", "", (0.9, 1.1), "ratio within 10% (the stiffness and "
-          "damping terms left at x = L)", "reproduced",
-          lambda s: float(np.asarray(_wk1d(s))[-1].imag
-                          / wavenumber_high_frequency(s.model("one_d")).imag),
-          chapter="wavenumbers"),
-    Claim("wave1_like_1d_literal", "Sec. II, Fig. 2", "wave 1 similar to the 1D root for x < "
-          "about 20 mm (Table 1 literally: stiffness from 0.03 kg/m²)", "20 mm", "mm",
-          (18.0, 35.0), "'about 20 mm': similar (within 10%) up to at least 18 mm",
-          "not reproduced", lambda s: _similar_to_1d_until(s, "analytic"),
-          chapter="wavenumbers"),
-    Claim("wave1_like_1d", "Sec. II, Fig. 2", "wave 1 similar to the 1D root for x < about "
-          "20 mm", "20 mm", "mm", (18.0, 35.0),
-          "'about 20 mm': similar (within 10%) up to at least 18 mm", "reading",
-          lambda s: _similar_to_1d_until(s, "analytic_reading"),
-          reading="stiffness set by the 1D mass 0.3 kg/m²", chapter="wavenumbers"),
-    Claim("imk_wave1_apex_continuous", "Sec. II, Fig. 2", "beyond 20 mm wave 1 has Im k of "
-          "order −1 mm⁻¹ (roots followed continuously)", "≈ −1 mm⁻¹", "1/mm", (-2.0, -0.5),
-          "'of order': within a factor 2", "not reproduced",
-          lambda s: _apical_imk_wave1(s, "analytic_reading", "continuous"),
-          reading="stiffness set by the 1D mass 0.3 kg/m²", chapter="wavenumbers"),
-    Claim("imk_wave1_apex", "Sec. II, Fig. 2", "beyond 20 mm wave 1 has Im k of order −1 mm⁻¹",
-          "≈ −1 mm⁻¹", "1/mm", (-2.0, -0.5), "'of order': within a factor 2", "reading",
-          lambda s: _apical_imk_wave1(s, "analytic_reading", "attenuation"),
-          reading="stiffness from 0.3 kg/m²; roots ordered by attenuation",
-          chapter="wavenumbers"),
-    Claim("zeta_analytic", "Sec. III b (for Fig. 2)", "analytic roots: damping above which the "
-          "continuously followed wave 1 ends less attenuated than wave 2", "(not stated; "
-          "WFE: 0.14)", "", (0.10, 0.16), "a check on the analytic model against the "
-          "paper's WFE threshold, ±0.02 plus the model difference", "reading",
-          lambda s: s.damping_threshold("analytic_reading", "analytic"),
-          reading="stiffness from 0.3 kg/m²", chapter="wavenumbers"),
-    # ---- Sec. III a --------------------------------------------------------------------
-    Claim("fe_added_mass_vs_eq8", "Sec. III b", "the FE grid's added mass is somewhat smaller "
-          "than the analytic model's (Eq. 8: 2ρ(a−b)/h)", "ratio < 1", "", (0.5, 1.0),
-          "'somewhat smaller': a ratio below 1", "not reproduced",
-          lambda s: s.fe_added_mass() / s.model("analytic").added_mass, chapter="full_fe"),
-    Claim("fe_added_mass_vs_exact", "Sec. III b", "the FE grid's added mass is somewhat "
-          "smaller than the analytic (exact 3D potential flow) one", "ratio < 1", "",
-          (0.5, 1.0), "'somewhat smaller': a ratio below 1", "reading",
-          lambda s: s.fe_added_mass() / _exact_ma(s),
-          reading="'analytic' = the exact 3D series, not Eq. (8)", chapter="full_fe"),
-    Claim("peak_literal", "Sec. IV, Fig. 3", "response peak at about 22 mm (1 kHz), "
-          "stiffness from the plate mass 0.2 kg/m²", "22 mm", "mm", (21.0, 23.0), _PEAK_WHY,
-          "not reproduced", lambda s: _peak(s, "fe"), chapter="full_fe"),
-    Claim("peak", "Sec. IV, Fig. 3", "response peak at about 22 mm (1 kHz)", "22 mm", "mm",
-          (21.0, 23.0), _PEAK_WHY, "not reproduced", lambda s: _peak(s, "fe_reading"),
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="full_fe"),
-    Claim("nx256_place", "Sec. III b", "256 elements give results very similar to 512 "
-          "(peak place)", "very similar", "mm", (0.0, 0.2), "'very similar': 0.2 mm, three "
-          "elements of the 512 mesh", "reading", lambda s: _peak_diff(s, 0),
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="full_fe"),
-    Claim("nx256_level", "Sec. III b", "256 elements give results very similar to 512 "
-          "(peak level)", "very similar", "dB", (0.0, 0.5), "'very similar': 0.5 dB",
-          "reading", lambda s: _peak_diff(s, 1),
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="full_fe"),
-    # ---- Sec. III b --------------------------------------------------------------------
-    Claim("n_waves", "Sec. III b", "90 eigenvalues of T, so 90 waves", "90", "", (90, 90),
-          "exact count", "reproduced", lambda s: float(s.waves("fe").n_waves), chapter="wfe"),
-    Claim("n_forward", "Sec. III b", "half of them (45) travel forward", "45", "", (45, 45),
-          "exact count", "reproduced", lambda s: float(s.waves("fe").k.shape[1]),
-          chapter="wfe"),
-    Claim("only_wave1_small_imk", "Sec. III b", "only wave 1 has a small Im k at the base "
-          "(|Im k| < 1 mm⁻¹)", "1 wave", "waves", (1, 1), "exact count", "reproduced",
-          _count_small_imk_at_base, chapter="wfe"),
-    Claim("wave1_in_phase", "Sec. III b, Fig. 6", "wave 1's pressure is in phase across the "
-          "chamber", "in phase", "min/max", (-0.05, 1.0), "no node: min/max of the real "
-          "pressure above −0.05", "reproduced", _wave1_in_phase, chapter="wfe"),
-    Claim("waves234_fluid_modes", "Sec. III b, Fig. 6", "waves 2-4 are higher-order fluid modes "
-          "(pressure changes sign within a chamber)", "3 of 3", "waves", (3, 3), "exact count",
-          "reproduced", _fluid_sign_changes, chapter="wfe"),
-    Claim("wave5_bending", "Sec. III b, Fig. 5c", "wave 5's radial BM shape is the second "
-          "bending mode", "second bending mode", "fraction", (0.5, 1.0), "more than half of "
-          "its radial shape in sin(2πy/B) where its Re k is largest", "reproduced",
-          _wave5_bending, chapter="wfe"),
-    Claim("peak_re_k", "Sec. III b", "peak Re k of the slow wave", "2.9 mm⁻¹", "1/mm",
-          (2.6, 3.2), "'about 2.9': ±10%", "not reproduced", _peak_re_k1,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="wfe"),
-    Claim("min_wavelength", "Sec. III b", "minimum wavelength of the slow wave", "2.2 mm", "mm",
-          (2.0, 2.4), "'about 2.2': ±10%", "not reproduced", _min_wavelength,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="wfe"),
-    Claim("elements_per_wavelength", "Sec. III b", "at least 32 elements per wavelength", "≥ 32",
-          "elements", (31.5, np.inf), "the paper's bound, rounded", "not reproduced",
-          _elements_per_wavelength,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="wfe"),
-    Claim("wfe_apical_order", "Sec. III b", "in the WFE, wave 1's apical Im k is much more "
-          "negative than wave 2's (ζ = 0.1)", "Im k₁ − Im k₂ < 0", "1/mm", (-np.inf, -1.0),
-          "'much more negative': by more than 1 mm⁻¹", "reproduced", _wfe_apical_gap,
-          chapter="wfe"),
-    Claim("zeta_threshold", "Sec. III b", "damping ratio above which wave 1's apical Im k is "
-          "less negative than wave 2's", "about 0.14", "", (0.12, 0.16), "'about 0.14': ±0.02",
-          "not reproduced", _damping_threshold,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="wfe"),
-    Claim("wkb_agreement", "Sec. III b, Fig. 3", "WKB (slow wave) and FE agree up to about "
-          "x = 22 mm", "22 mm", "mm", (21.0, 25.0), "'about 22 mm' ±1 mm, or later (agreeing "
-          "further is not a contradiction); agreement = within 6 dB", "reading",
-          _wkb_agreement, reading="stiffness from 0.2 kg/m² + the FE grid's added mass",
-          chapter="wfe"),
-    Claim("fe_falls_less_rapidly", "Sec. III b, Fig. 3", "apical of the peak the FE falls off "
-          "less rapidly than the WKB", "FE falls less", "dB", (0.0, np.inf),
-          "where the FE has fallen 40 dB below its peak, the WKB has fallen further",
-          "not reproduced",
-          _fe_minus_wkb_beyond_peak,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass", chapter="wfe"),
-    # ---- Sec. IV -----------------------------------------------------------------------
-    Claim("completeness", "Sec. IV, Eq. (33)", "the waves' contributions add up to the FE "
-          "response (complete eigenvectors)", "exact", "relative", (0.0, 1e-10),
-          "round-off", "reproduced", _completeness, chapter="decomposition"),
-    Claim("wave1_matches_wkb", "Sec. IV, Fig. 7", "wave 1's contribution is in reasonable "
-          "agreement with the WKB result (5 mm to the peak)", "reasonable agreement", "dB",
-          (0.0, 6.0), "'reasonable': within 6 dB", "reading", _wave1_vs_wkb,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass",
-          chapter="decomposition"),
-    Claim("wave2_dominates", "Sec. IV, Fig. 7", "beyond the peak (about 22 mm) wave 2 begins to "
-          "dominate", "about 22 mm", "mm", (21.0, 25.0), "from the peak place ±1 mm to a few "
-          "mm beyond it", "reading", _wave2_takes_over,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass",
-          chapter="decomposition"),
-    Claim("backward_level", "Sec. IV", "the plain WFE's backward slow wave is only 10-20 dB "
-          "below the forward one", "10-20 dB", "dB", (10.0, 20.0), "the paper's range "
-          "(median over 5 mm to the peak)", "reading", _backward_level,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass",
-          chapter="decomposition"),
-    Claim("backward_phase", "Sec. IV", "its phase is very similar to the forward wave's "
-          "(it runs along x like a forward wave)", "very similar", "slope ratio", (0.8, 1.2),
-          "median ratio of the phase slopes along x (5 mm to the peak) within 20% of +1; "
-          "a true backward wave gives −1", "reading", _backward_phase,
-          reading="stiffness from 0.2 kg/m² + the FE grid's added mass",
-          chapter="decomposition"),
-    Claim("wkb_k_unchanged", "Sec. IV", "the WKB-normalised wavenumbers are not significantly "
-          "different from the plain ones (waves 2-5, iterated)", "not significantly different",
-          "relative", (0.0, 0.01), "'not significantly': within 1%", "reading",
-          _wkb_k_unchanged, reading="iteration converged for these waves",
-          chapter="decomposition"),
-    Claim("wkb_iteration_slow_wave", "Sec. IV", "the iteration on the slow wave's wavenumber "
-          "distribution converges", "converges (implied)", "converged", (1.0, 1.0),
-          "1 = converged", "not reproduced", _slow_wave_iteration, chapter="decomposition"),
-    Claim("forward_unchanged_wkb", "Sec. IV", "the normalised eigenvectors hardly affect the "
-          "forward slow wave (5 mm to the peak)", "hardly affected", "dB", (0.0, 1.0),
-          "'hardly': within 1 dB", "not reproduced", _forward_unchanged_wkb,
-          reading="scaling by the plain WFE wavenumbers (one step)", chapter="decomposition"),
-    Claim("backward_level_wkb", "Sec. IV", "with WKB-normalised eigenvectors the backward slow "
-          "wave is about 100 dB below the forward one", "about 100 dB", "dB", (80.0, 120.0),
-          "'about 100 dB': ±20 dB (median over 5 mm to the peak)", "not reproduced",
-          _backward_level_wkb, reading="scaling by the plain WFE wavenumbers (one step)",
-          chapter="decomposition"),
-]}
-
-
-def _wk1d(s: Study):
-    m = s.model("one_d")
-    return wavenumber_1d(m, np.array([0.0, m.length]), s.frequency)
-
-
-def _exact_ma(s: Study) -> float:
-    return added_mass_exact(s.model("analytic"))
+    def _repr_pretty_(self, p, cycle):
+        p.text(str(self))
 
 
 def check(key: str, study: Study) -> Outcome:
@@ -464,52 +750,61 @@ def check(key: str, study: Study) -> Outcome:
 
     Raises
     ------
-    ReproductionDrift
-        If the outcome (reproduced or not) differs from the claim's ``expected`` status.
     KeyError
         For an unknown key.
+    ClaimError
+        If the value is not finite, or the computation used a reading other than the
+        claim's (non-literal readings are compared; the literal one may always be used for
+        the model's fixed parameters).
+    ReproductionDrift
+        If the status differs from the claim's ``expected``.
     """
     if key not in CLAIMS:
         raise KeyError(f"no claim {key!r}; known: {', '.join(CLAIMS)}")
-    claim = CLAIMS[key]
-    out = Outcome(claim, float(claim.compute(study)))
-    if out.status != claim.expected:
-        raise ReproductionDrift(f"{out}\n  expected: {claim.expected.upper()}")
+    c = CLAIMS[key]
+    with study.recording() as used:
+        value = float(c.compute(study, c.reading))
+    readings = {r for _, r in used}
+    others = {r for r in readings if not r.literal}
+    declared = set() if c.reading.literal else {c.reading}
+    if others != declared:
+        raise ClaimError(f"claim {key!r} declares the reading {c.reading.label!r} but its "
+                         f"computation used {sorted(r.label for r in readings)}")
+    if not math.isfinite(value):
+        raise ClaimError(f"claim {key!r} ({c.meaning}) computed a non-finite value {value}: "
+                         "it cannot be judged")
+    out = Outcome(c, value)
+    if out.status != c.expected:
+        raise ReproductionDrift(f"{out}\n  expected: {c.expected.upper()}")
     return out
 
 
-def check_all(study: Study, keys=None) -> list[Outcome]:
+def check_all(study: Study, keys=None) -> Outcomes:
     """:func:`check` every claim (or ``keys``), in the registry's order."""
-    return [check(k, study) for k in (keys or CLAIMS)]
+    return Outcomes(check(k, study) for k in (keys or CLAIMS))
 
 
-CHAPTER_TITLES = {"wavenumbers": "Sec. II", "full_fe": "Sec. III a", "wfe": "Sec. III b",
-                  "decomposition": "Sec. IV"}
+def show(study: Study, *keys: str) -> Outcomes:
+    """:func:`check` the claims ``keys``; in a notebook the result shows as a table."""
+    return check_all(study, list(keys))
 
 
-def _fmt(v: float) -> str:
-    return "∞" if v == np.inf else "−∞" if v == -np.inf else f"{v:.4g}"
-
-
-def report_markdown(outcomes: list[Outcome]) -> str:
+def report_markdown(outcomes) -> str:
     """The reproduction report: one MyST-Markdown table row per outcome.
 
-    Columns: claim, where, paper, this book, accepted interval and why, reading, status
-    with a link ({doc} role) to the chapter that explains it.
+    Columns: claim (where and meaning), paper, this book, accepted interval and why,
+    reading, status with a link ({doc} role) to the chapter that explains it.
     """
-    head = ["| # | claim | where | paper | here | accepted (why) | reading | status |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    head = ["| # | claim | paper | here | accepted (why) | reading | status |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
     rows = []
     for i, o in enumerate(outcomes, 1):
-        c = o.claim
-        lo, hi = c.accept
-        link = f"{{doc}}`{o.status} <{c.chapter}>`" if c.chapter else o.status
-        cells = [str(i), c.text, c.where, c.paper, f"{o.value:.4g} {c.unit}".strip(),
-                 f"[{_fmt(lo)}, {_fmt(hi)}] ({c.why})", c.reading, f"**{link}**"]
-        rows.append("| " + " | ".join(x.replace("|", "/") for x in cells) + " |")
+        cells = o.cells()
+        cells[-1] = f"**{{doc}}`{o.status} <{o.claim.chapter}>`**"
+        rows.append("| " + " | ".join([str(i)] + [x.replace("|", "/") for x in cells]) + " |")
     return "\n".join(head + rows)
 
 
-def counts(outcomes: list[Outcome]) -> dict[str, int]:
+def counts(outcomes) -> dict[str, int]:
     """How many outcomes have each status."""
     return {s: sum(o.status == s for o in outcomes) for s in STATUSES}

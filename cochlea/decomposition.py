@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fe import FEResult
-from .wfe import Waves
+from .wfe import Waves, analyse
 
 __all__ = ["Decomposition", "decompose", "WKBNormalisation", "wkb_normalise", "decompose_wkb"]
 
@@ -64,21 +64,35 @@ def _check_same(res: FEResult, waves: Waves) -> None:
                          f"{b.model}, {b.frequency} Hz, {b.mesh}")
 
 
-def decompose(res: FEResult, waves: Waves) -> Decomposition:
+def _waves_of(res: FEResult, waves: Waves | None) -> Waves:
+    if not isinstance(res, FEResult):
+        raise TypeError(f"res must be the FEResult of cochlea.fe.solve, got "
+                        f"{type(res).__name__}")
+    if waves is None:
+        return analyse(res.segments)
+    if not isinstance(waves, Waves):
+        raise TypeError(f"waves must be the Waves of cochlea.wfe.analyse (or None), got "
+                        f"{type(waves).__name__}")
+    _check_same(res, waves)
+    return waves
+
+
+def decompose(res: FEResult, waves: Waves | None = None) -> Decomposition:
     """Split the FE modal BM velocity into forward and backward wave contributions.
 
     Parameters
     ----------
     res : FEResult
         From :func:`cochlea.fe.solve`.
-    waves : Waves
-        From :func:`cochlea.wfe.analyse` for the same model, frequency and mesh.
+    waves : Waves, optional
+        From :func:`cochlea.wfe.analyse` for the same segments; computed from
+        ``res.segments`` when not given.
 
     Returns
     -------
     Decomposition
     """
-    _check_same(res, waves)
+    waves = _waves_of(res, waves)
     _, q_r = res.face_flux()
     a_f, a_b = waves.amplitudes(res.pressure[1:], -q_r)
     # unit contributions: bm_velocity has phi on the left face, lambda^{+-1} phi on the right
@@ -188,7 +202,8 @@ def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
         history=np.array(history), converged=converged if iterate else np.zeros(m, bool))
 
 
-def decompose_wkb(res: FEResult, waves: Waves, norm: WKBNormalisation | None = None):
+def decompose_wkb(res: FEResult, waves: Waves | None = None,
+                  norm: WKBNormalisation | None = None):
     """The decomposition with each wave's WKB-normalised eigenvectors (Sec. IV, Eq. 39).
 
     Wave ``m``'s amplitude is read with the left eigenvectors of its own normalised
@@ -197,7 +212,7 @@ def decompose_wkb(res: FEResult, waves: Waves, norm: WKBNormalisation | None = N
     The contributions no longer add up exactly to the FE response (each wave is read in
     its own basis).
     """
-    _check_same(res, waves)
+    waves = _waves_of(res, waves)
     norm = wkb_normalise(waves) if norm is None else norm
     if norm.k.shape != waves.k.shape:
         raise ValueError("norm must come from wkb_normalise(waves) of the same waves")

@@ -40,11 +40,12 @@ def _forward(k2: np.ndarray) -> np.ndarray:
 def fluid_impedance_1d(model: BoxModel, k, frequency: float) -> np.ndarray:
     """1D fluid-coupling impedance ``Z_FC = 2 i w rho / (k^2 h)``, Pa s/m (Eq. 6).
 
-    ``k`` in rad/m, ``frequency`` in Hz.
+    ``k`` in rad/m, ``frequency`` in Hz. The 2 is ``model.chambers`` (two chambers load the
+    BM with the pressure difference); with one chamber ``Z_FC = i w rho / (k^2 h)``.
     """
     omega = 2 * math.pi * check_frequency(frequency)
     k = np.asarray(k, dtype=complex)
-    return 2j * omega * model.rho / (k**2 * model.effective_height)
+    return model.chambers * 1j * omega * model.rho / (k**2 * model.effective_height)
 
 
 def fluid_impedance_3d(model: BoxModel, k, frequency: float) -> np.ndarray:
@@ -77,7 +78,8 @@ def wavenumber_1d(model: BoxModel, x, frequency: float) -> np.ndarray:
     x = check_positions(x, model.length)
     omega = 2 * math.pi * check_frequency(frequency)
     z_bm = model.bm_impedance(x, frequency)
-    return _forward(-2j * omega * model.rho / (model.effective_height * z_bm))
+    return _forward(-model.chambers * 1j * omega * model.rho
+                    / (model.effective_height * z_bm))
 
 
 def wavenumber_high_frequency(model: BoxModel) -> complex:
@@ -85,22 +87,25 @@ def wavenumber_high_frequency(model: BoxModel) -> complex:
 
     The apical limit of the 1D slow wave, rad/m; frequency independent.
     """
-    return complex(_forward(-2 * model.rho / (model.effective_height * model.bm_mass)))
+    return complex(_forward(-model.chambers * model.rho
+                            / (model.effective_height * model.bm_mass)))
 
 
 def quartic_roots(model: BoxModel, x, frequency: float) -> np.ndarray:
     """The two roots ``K = k^2`` of Eq. (9) at each x, unordered, rad²/m², shape ``(n, 2)``.
 
-    ``b h Z k^4 + (h Z + 2 a i w rho) k^2 + 2 i w rho = 0``. Uses the numerically stable
-    form of the quadratic formula (no cancellation between ``-B`` and the square root).
+    ``b h Z k^4 + (h Z + 2 a i w rho) k^2 + 2 i w rho = 0``, each 2 being ``model.chambers``.
+    Uses the numerically stable form of the quadratic formula (no cancellation between
+    ``-B`` and the square root).
     """
     x = check_positions(x, model.length)
     omega = 2 * math.pi * check_frequency(frequency)
     z = model.bm_impedance(x, frequency)
     h = model.effective_height
     qa = model.b * h * z
-    qb = h * z + 2j * model.a * omega * model.rho
-    qc = 2j * omega * model.rho * np.ones_like(z)
+    c = model.chambers          # the 2 of Eq. (9): two chambers load the BM
+    qb = h * z + c * 1j * model.a * omega * model.rho
+    qc = c * 1j * omega * model.rho * np.ones_like(z)
     disc = np.sqrt(qb**2 - 4 * qa * qc)
     # choose the sign that avoids cancellation, then Vieta for the other root
     sign = np.where((np.conj(qb) * disc).real >= 0, 1.0, -1.0)
@@ -173,8 +178,9 @@ def eq9_residual(model: BoxModel, x, frequency: float, k) -> np.ndarray:
     k2 = np.asarray(k, dtype=complex) ** 2
     z = z.reshape(z.shape + (1,) * (k2.ndim - 1))
     t4 = model.b * h * z * k2**2
-    t2 = (h * z + 2j * model.a * omega * model.rho) * k2
-    t0 = 2j * omega * model.rho
+    c = model.chambers
+    t2 = (h * z + c * 1j * model.a * omega * model.rho) * k2
+    t0 = c * 1j * omega * model.rho
     return np.abs(t4 + t2 + t0) / (np.abs(t4) + np.abs(t2) + abs(t0))
 
 
@@ -184,7 +190,8 @@ def added_mass_exact(model: BoxModel, n_terms: int = 20000) -> float:
     Potential flow in the chamber ``0 < y < W``, ``0 < z < H`` driven by a BM velocity
     ``V sin(pi y / B)`` on ``0 < y < B``, expanded in the duct modes ``cos(n pi y / W)``
     (Steele and Taber 1979; Elliott et al. 2011); with the pressure difference ``2p`` and
-    the modal projection ``(2/B) int ... sin(pi y/B) dy``, the part of the modal pressure
+    the modal projection ``(2/B) int ... sin(pi y/B) dy`` (``p`` alone for ``chambers=1``,
+    half the value), the part of the modal pressure
     that stays finite as ``k -> 0`` is ``i w m_a V`` with
 
         m_a = (4 rho / (B W)) [ I_0^2 H / 3 + sum_{n>=1} 2 I_n^2 coth(n pi H / W) / (n pi / W) ],
@@ -200,4 +207,4 @@ def added_mass_exact(model: BoxModel, n_terms: int = 20000) -> float:
         i_n = np.where(np.isclose(kn, a), B / 2 * 0.0, a * (1 + np.cos(kn * B)) / (a**2 - kn**2))
     i0 = 2 * B / np.pi
     series = np.sum(2 * i_n**2 / np.tanh(kn * H) / kn)
-    return float(4 * model.rho / (B * W) * (i0**2 * H / 3 + series))
+    return float(2 * model.chambers * model.rho / (B * W) * (i0**2 * H / 3 + series))

@@ -142,22 +142,22 @@ def block_tridiagonal_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray
     return x
 
 
-def solve(model: BoxModel, frequency: float, mesh: Mesh | None = None,
-          segments: Segments | None = None) -> FEResult:
-    """The full FE response to a unit stapes velocity at ``frequency``.
+def solve(model: BoxModel | Segments, frequency: float | None = None,
+          mesh: Mesh | None = None) -> FEResult:
+    """The full FE response to a unit stapes velocity.
+
+    Call it as ``solve(seg)`` with the :class:`~cochlea.segments.Segments` of
+    :func:`cochlea.segments.segment_stiffness` (the object the FE and the WFE share), or as
+    ``solve(model, frequency, mesh=None)``, which builds them.
 
     Parameters
     ----------
-    model : BoxModel or None
-        The paper's FE uses ``bm_mass = 0.2`` kg/m². ``None`` with ``segments``.
-    frequency : float or None
-        Hz, finite and positive. ``None`` with ``segments``.
+    model : BoxModel or Segments
+        The box model (the paper's FE uses ``bm_mass = 0.2`` kg/m²), or its segments.
+    frequency : float
+        Hz, finite and positive; only with a ``BoxModel``.
     mesh : Mesh, optional
-        The grid (default ``Mesh()``, the paper's 512 x (8 x 4)).
-    segments : Segments, optional
-        Precomputed :func:`cochlea.segments.segment_stiffness` for this model, frequency and
-        mesh (so the WFE and FE share one computation); ``ValueError`` if it does not match
-        the ``model``, ``frequency`` or ``mesh`` given.
+        The grid (default ``Mesh()``, the paper's 512 x (8 x 4)); only with a ``BoxModel``.
 
     Returns
     -------
@@ -165,10 +165,12 @@ def solve(model: BoxModel, frequency: float, mesh: Mesh | None = None,
 
     Raises
     ------
+    TypeError
+        For a first argument that is neither, or arguments the segments already fix.
     ValueError
         For bad input, or if the solution is not finite (a singular system).
     """
-    segments = resolve(model, frequency, mesh, segments)
+    segments = resolve(model, frequency, mesh, "fe.solve")
     model, mesh = segments.model, segments.mesh
     nf, nx = mesh.n_face, mesh.nx
     rhs = np.zeros(nx * nf, dtype=complex)
@@ -177,7 +179,7 @@ def solve(model: BoxModel, frequency: float, mesh: Mesh | None = None,
     p = block_tridiagonal_solve(diag, upper, rhs.reshape(nx, nf)).ravel()
     if not np.all(np.isfinite(p)):
         raise ValueError(
-            f"the FE system at frequency={frequency!r} Hz gave a non-finite solution "
+            f"the FE system at frequency={segments.frequency!r} Hz gave a non-finite solution "
             "(singular system?)"
         )
     pressure = np.vstack([p.reshape(nx, nf), np.zeros((1, nf), dtype=complex)])
@@ -207,11 +209,13 @@ def peak(x, v) -> tuple[float, float]:
 def power_balance(res: FEResult) -> tuple[float, float]:
     """Time-averaged power from the stapes and power dissipated in the BM, W.
 
-    The stapes face of the modelled chamber receives ``(1/2) Re(p^H int N V_s dS)``; the
-    mirrored chamber, with pressure ``-p`` and velocity ``-V_s`` at its window, the same.
-    The plate, driven by both, dissipates ``(w eta / 2) sum_n D(n) w(n)^H K w(n)``
-    (hysteretic damping ``K (1 + i eta)``). Returns ``(both chambers' input, dissipated)``;
-    the fluid is lossless, so they are equal.
+    The stapes face of the modelled chamber receives ``(1/2) Re(p^H int N V_s dS)``; for
+    ``model.chambers = 2`` the mirrored chamber, with pressure ``-p`` and velocity ``-V_s``
+    at its window, the same. The plate dissipates ``(w eta / 2) sum_n D(n) w(n)^H K w(n)``
+    (hysteretic damping ``K (1 + i eta)``). Returns ``(the chambers' input, dissipated)``;
+    the fluid is lossless, so they are equal. The balance holds for either chamber count
+    (each is a consistent model): it checks that the plate's load and the fluid's source
+    carry the same factor, not which chamber count is right.
     """
     seg = res.segments
     model, mesh = seg.model, seg.mesh
@@ -221,4 +225,4 @@ def power_balance(res: FEResult) -> tuple[float, float]:
     eta = 2 * model.damping_ratio
     energy = np.einsum("ni,ij,nj->n", res.w.conj(), sl.stiffness, res.w).real
     p_diss = 0.5 * seg.omega * eta * float(np.sum(seg.bending_stiffness * energy))
-    return 2 * p_in, p_diss
+    return model.chambers * p_in, p_diss

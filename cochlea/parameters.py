@@ -36,7 +36,8 @@ BM_MASS_FE = 0.2
 
 def _check_real(name: str, value, strict: bool = True) -> None:
     """``value`` must be a finite real number, > 0 (``strict``) or >= 0."""
-    real = isinstance(value, int | float | np.floating | np.integer)
+    real = isinstance(value, int | float | np.floating | np.integer) and not isinstance(
+        value, bool | np.bool_)
     if not (real and math.isfinite(value)):
         raise ValueError(f"{name} must be a finite real number, got {value!r}")
     if value < 0 or (strict and value == 0):
@@ -104,6 +105,13 @@ class BoxModel:
         Fluid density, kg/m³ (1000).
     sound_speed : float
         Speed of sound in the fluid, m/s (1500); used by the compressible FE fluid.
+    chambers : {2, 1}
+        How many fluid chambers load the BM. 2 (default): two equal chambers, modelled as
+        one chamber and its mirror image with the opposite pressure, so that the BM is
+        loaded by the pressure difference ``2p`` (the factor 2 of Eqs. 6-9). 1: a single
+        chamber on one side of the partition, the BM loaded by its pressure ``p`` (the
+        paper's Eqs. 15-18 with ``R = S^T`` read as written); Eqs. (6)-(9) then carry
+        ``i w rho`` where they carry ``2 i w rho`` for two.
     """
 
     length: float = 35e-3
@@ -119,8 +127,12 @@ class BoxModel:
     b: float = 1e-8
     rho: float = 1000.0
     sound_speed: float = 1500.0
+    chambers: int = 2
 
     def __post_init__(self) -> None:
+        if type(self.chambers) is not int or self.chambers not in (1, 2):
+            raise ValueError(f"chambers must be 1 or 2 (how many fluid chambers load the BM), "
+                             f"got {self.chambers!r}")
         for name in ("length", "width", "height", "bm_width", "length_scale", "omega_base",
                      "bm_mass", "rho", "sound_speed"):
             _check_real(name, getattr(self, name))
@@ -150,8 +162,11 @@ class BoxModel:
 
     @property
     def added_mass(self) -> float:
-        """Long-wave fluid added mass ``2 rho (a - b) / h`` of Eq. (8) as k -> 0, kg/m²."""
-        return 2 * self.rho * (self.a - self.b) / self.effective_height
+        """Long-wave fluid added mass ``2 rho (a - b) / h`` of Eq. (8) as k -> 0, kg/m².
+
+        For ``chambers=1``, half of it: ``rho (a - b) / h``.
+        """
+        return self.chambers * self.rho * (self.a - self.b) / self.effective_height
 
     def stiffness(self, x) -> np.ndarray:
         """BM stiffness per area ``s(x) = omega_B^2 m_s exp(-2x/l)``, Pa/m (Eq. 12).

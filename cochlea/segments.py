@@ -2,17 +2,18 @@
 
 One segment is one element thick: its fluid has the ``2 n_face`` pressure DOFs of its left
 and right faces, its BM plate slice has internal DOFs ``w(n)``. In the frequency domain
-(``exp(i w t)``), with ``p`` the pressure in the modelled chamber and ``-p`` in its mirror
-image, so that the pressure difference across the BM is ``2p``:
+(``exp(i w t)``), with ``p`` the pressure in the modelled chamber and, for
+``model.chambers = 2`` (the default), ``-p`` in its mirror image, so that the pressure
+difference across the BM is ``c p`` with ``c = model.chambers`` (``2p``; ``p`` for one chamber):
 
-    plate:  [K(n)(1 + i eta) - w^2 M] w(n) + 2 S p(n) = 0                   (Eqs. 15, 18)
+    plate:  [K(n)(1 + i eta) - w^2 M] w(n) + c S p(n) = 0                   (Eqs. 15, 18)
     fluid:  [H - w^2 Q] p(n) + rho w^2 S^T w(n) = q(n)                       (Eqs. 16, 18)
 
 ``w`` is positive into the modelled chamber (+z), ``q`` is the nodal flux
 ``int N dp/dn dS`` (outward normal), ``eta = 2 zeta``. Condensing the plate (Eq. 24),
 
-    w(n) = -2 A(n)^-1 S p(n),       A(n) = K(n)(1 + i eta) - w^2 M,
-    D~(n) = H - w^2 Q - 2 rho w^2 S^T A(n)^-1 S                              (Eq. 25)
+    w(n) = -c A(n)^-1 S p(n),       A(n) = K(n)(1 + i eta) - w^2 M,
+    D~(n) = H - w^2 Q - c rho w^2 S^T A(n)^-1 S                              (Eq. 25)
 
 which is complex symmetric. The fluid part is the same for every segment; the BM part
 touches only the ``2 (ny_bm + 1)`` nodes on the BM and is evaluated for all segments at
@@ -117,9 +118,9 @@ class Segments:
     bm_index : ndarray (2 (ny_bm + 1),)
         Positions within the segment's ``2 n_face`` DOFs of the nodes touching the BM.
     bm : ndarray (nx, 2 (ny_bm + 1), 2 (ny_bm + 1))
-        ``-2 rho w^2 S^T A(n)^-1 S`` on those nodes.
+        ``-c rho w^2 S^T A(n)^-1 S`` on those nodes (``c = model.chambers``).
     recovery : ndarray (nx, n_plate, 2 (ny_bm + 1))
-        ``-2 A(n)^-1 S``: the plate displacement from the BM nodes' pressures (Eq. 24).
+        ``-c A(n)^-1 S``: the plate displacement from the BM nodes' pressures (Eq. 24).
     modal : ndarray (n_plate,)
         ``s`` with ``v_BM = 2 i w s^T w(n)`` (Eq. 22).
     radial_y : ndarray (n_y,)
@@ -171,21 +172,29 @@ class Segments:
         return 2j * self.omega * np.einsum("i,ni...->n...", self.modal, w)
 
 
-def resolve(model, frequency, mesh, segments: Segments | None) -> Segments:
-    """``segments`` checked against the other arguments (``None`` = take theirs), or new ones.
+def resolve(model, frequency, mesh, caller: str) -> Segments:
+    """The segments of ``caller(model, frequency, mesh)`` or of ``caller(segments)``.
 
-    The shared argument check of :func:`cochlea.fe.solve` and :func:`cochlea.wfe.analyse`.
+    The shared argument handling of :func:`cochlea.fe.solve` and
+    :func:`cochlea.wfe.analyse`: either the first argument is a :class:`Segments` (then
+    ``frequency`` and ``mesh`` must be left out: they are the segments' own), or it is a
+    :class:`~cochlea.parameters.BoxModel` and ``frequency`` (Hz) is required.
     """
-    if segments is None:
-        return segment_stiffness(model, frequency, mesh)
-    if model is not None and model != segments.model:
-        raise ValueError(f"model {model} differs from segments.model {segments.model}")
-    if frequency is not None and check_frequency(frequency) != segments.frequency:
-        raise ValueError(f"frequency={frequency!r} Hz differs from segments.frequency="
-                         f"{segments.frequency} Hz")
-    if mesh is not None and mesh != segments.mesh:
-        raise ValueError(f"mesh {mesh} differs from segments.mesh {segments.mesh}")
-    return segments
+    if isinstance(model, Segments):
+        extra = [n for n, v in (("frequency", frequency), ("mesh", mesh)) if v is not None]
+        if extra:
+            raise TypeError(f"{caller}(segments) takes no {' or '.join(extra)}: the segments "
+                            f"carry their own (frequency={model.frequency} Hz, "
+                            f"mesh={model.mesh}); got {', '.join(extra)} as well")
+        return model
+    if not isinstance(model, BoxModel):
+        raise TypeError(f"{caller}: model must be a BoxModel or the Segments of "
+                        f"cochlea.segments.segment_stiffness, got {type(model).__name__} "
+                        f"{model!r}")
+    if frequency is None:
+        raise TypeError(f"{caller}(model, frequency, mesh=None): frequency (Hz) is required "
+                        "with a BoxModel")
+    return segment_stiffness(model, frequency, mesh)
 
 
 class PlateWarning(UserWarning):
@@ -234,7 +243,8 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     # so a modal expansion of A^-1 would lose the radial mode's accuracy)
     a = ((bending * (1 + 1j * eta))[:, None, None] * sl.stiffness
          - omega**2 * model.bm_mass * sl.mass)
-    recovery = -2 * np.linalg.solve(a, np.broadcast_to(sl.coupling, (len(x),) + sl.coupling.shape))
+    coupling = np.broadcast_to(sl.coupling, (len(x),) + sl.coupling.shape)
+    recovery = -model.chambers * np.linalg.solve(a, coupling)
     bm = (omega**2 * model.rho) * (sl.coupling.T @ recovery)
     nodes = mesh.bm_face_nodes
     bm_index = np.concatenate([nodes, nodes + mesh.n_face])
@@ -252,8 +262,9 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
     The near-field part of the pressure that a BM velocity ``V sin(pi y / B)`` drives in the
     incompressible cross-section as ``k -> 0``: the zero-mean solution ``P'`` of
     ``Kyz P' = f - Myz 1 (1^T f) / (1^T Myz 1)``, with ``f = int N sin(pi y/B) dy`` on the BM
-    nodes, projected back on the mode with the pressure difference ``2p`` (Eqs. 2, 20):
-    ``m_a = (4 rho / B) f^T P'``. It is the FE counterpart of ``2 rho (a - b) / h`` (Eq. 8)
+    nodes, projected back on the mode with the pressure difference ``c p`` (Eqs. 2, 20;
+    ``c = model.chambers``): ``m_a = (2 c rho / B) f^T P'``, so one chamber adds exactly half
+    the mass of two. It is the FE counterpart of ``2 rho (a - b) / h`` (Eq. 8)
     and of :func:`cochlea.dispersion.added_mass_exact`.
     """
     mesh = Mesh() if mesh is None else mesh
@@ -276,4 +287,4 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
     aug[:n, :n] = cs.stiffness
     aug[:n, n] = aug[n, :n] = m_one
     p = np.linalg.solve(aug, np.append(rhs, 0.0))[:n]
-    return float(4 * model.rho / model.bm_width * f @ p)
+    return float(2 * model.chambers * model.rho / model.bm_width * f @ p)

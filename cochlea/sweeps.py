@@ -37,13 +37,45 @@ class Bisection:
         return 0.5 * (self.low + self.high)
 
 
-def bisect(g: Callable[[float], float], low: float, high: float, tol: float) -> Bisection:
-    """Bisect for the sign change of ``g`` on ``[low, high]`` (``g`` may jump there)."""
+def bisect(g: Callable[[float], float], low: float, high: float, tol: float,
+           max_iter: int = 60) -> Bisection:
+    """Bisect for the sign change of ``g`` on ``[low, high]`` (``g`` may jump there).
+
+    Parameters
+    ----------
+    g : callable
+        ``g(x) -> float``; its sign must differ at ``low`` and ``high``.
+    low, high : float
+        The bracket, ``low < high``, finite.
+    tol : float
+        Width of the final bracket, ``> 0``.
+    max_iter : int
+        At most this many halvings; ``RuntimeError`` if the bracket is still wider than
+        ``tol`` then.
+
+    Examples
+    --------
+    >>> round(bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-6).value, 6)
+    0.3
+    """
+    for name, v in (("low", low), ("high", high), ("tol", tol)):
+        if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer) \
+                or not np.isfinite(v):
+            raise ValueError(f"{name} must be a finite real number, got {v!r}")
+    if not low < high:
+        raise ValueError(f"the bracket must have low < high, got low={low!r}, high={high!r}")
+    if not tol > 0:
+        raise ValueError(f"tol must be > 0, got {tol!r}")
     g_low, g_high = g(low), g(high)
+    if not (np.isfinite(g_low) and np.isfinite(g_high)):
+        raise ValueError(f"g is not finite at the bracket's ends: g({low}) = {g_low}, "
+                         f"g({high}) = {g_high}")
     if np.sign(g_low) == np.sign(g_high):
         raise ValueError(f"no sign change on [{low}, {high}]: g = {g_low:.3g}, {g_high:.3g}")
     steps = [(low, g_low), (high, g_high)]
-    while high - low > tol:
+    for _ in range(max_iter):
+        if high - low <= tol:
+            return Bisection(low, high, tuple(steps))
         mid = 0.5 * (low + high)
         g_mid = g(mid)
         steps.append((mid, g_mid))
@@ -51,7 +83,10 @@ def bisect(g: Callable[[float], float], low: float, high: float, tol: float) -> 
             low, g_low = mid, g_mid
         else:
             high = mid
-    return Bisection(low, high, tuple(steps))
+    if high - low <= tol:
+        return Bisection(low, high, tuple(steps))
+    raise RuntimeError(f"bisect: the bracket [{low}, {high}] is still wider than tol={tol} "
+                       f"after max_iter={max_iter} halvings")
 
 
 def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,

@@ -233,19 +233,21 @@ def _track(phi, qf, qb, norm, order0):
     return order
 
 
-def analyse(model: BoxModel, frequency: float, mesh: Mesh | None = None,
-            segments: Segments | None = None, *, track: bool = True) -> Waves:
+def analyse(model: BoxModel | Segments, frequency: float | None = None,
+            mesh: Mesh | None = None, *, track: bool = True) -> Waves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
+
+    Call it as ``analyse(seg)`` with the :class:`~cochlea.segments.Segments` that
+    :func:`cochlea.fe.solve` also takes, or as ``analyse(model, frequency, mesh=None)``.
 
     Parameters
     ----------
-    model : BoxModel
+    model : BoxModel or Segments
     frequency : float
-        Hz.
+        Hz; only with a ``BoxModel``.
     mesh : Mesh, optional
-        Default ``Mesh()``: 45 pressure DOFs per face, so 90 waves, 45 forward.
-    segments : Segments, optional
-        Precomputed segment matrices (shared with :func:`cochlea.fe.solve`).
+        Default ``Mesh()``: 45 pressure DOFs per face, so 90 waves, 45 forward; only with a
+        ``BoxModel``.
     track : bool
         Follow waves along x (default). If False, each segment's waves are ordered by
         least-negative ``Im k`` on their own.
@@ -260,7 +262,7 @@ def analyse(model: BoxModel, frequency: float, mesh: Mesh | None = None,
         If a resolved wave (``|lambda| > 1/2``) has ``|Re k| Delta > pi/2``: fewer than four
         elements per wavelength, and ``k`` would alias beyond ``pi/Delta``.
     """
-    segments = resolve(model, frequency, mesh, segments)
+    segments = resolve(model, frequency, mesh, "wfe.analyse")
     delta = segments.mesh.spacing(segments.model)
     s, c, ll = face_blocks(segments)
     nu, phi = _solve_pairs(s, c)

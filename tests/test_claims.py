@@ -1,32 +1,33 @@
-"""The claims registry: one source for the chapters' check cells and the report."""
+"""The claims registry: one interval policy, declared readings, and one source for the
+chapters' check cells and the report."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from pathlib import Path
 
 import pytest
 
-from cochlea import claims
+from cochlea import Study, claims
+from cochlea.readings import FIGURES, LITERAL
 
 BOOK = Path(__file__).resolve().parents[1] / "book"
-CHECKED = re.compile(r"""claims\.check\(\s*["']([a-z0-9_]+)["']|^\s*["']([a-z0-9_]+)["'],?""")
+KEY = r"""["']([a-z0-9_]+(?:@[a-z0-9-]+)?)["']"""
 
-# Every number the paper states in Secs. II-IV (issue: the report must list at least these).
-REQUIRED = ["h", "added_mass", "wave2_decay_base", "imk_1d_apex", "n_waves", "n_forward",
-            "peak_re_k", "min_wavelength", "elements_per_wavelength", "peak", "wkb_agreement",
-            "zeta_threshold", "nx256_place", "nx256_level", "backward_level",
-            "backward_level_wkb"]
+# Every number the paper states in Secs. II-IV (the report must list at least these).
+REQUIRED = ["h", "added_mass", "wave2_base", "order_1_attenuation", "n_waves", "n_forward",
+            "re_k_peak", "lambda_min", "per_wavelength", "peak", "wkb_22", "zeta",
+            "nx256_place", "nx256_level", "backward_level", "backward_level_wkb"]
 
 
 def _keys_in(chapter: str) -> set[str]:
     text = (BOOK / f"{chapter}.md").read_text()
     found = set()
     for block in re.findall(r"```\{code-cell\}.*?```", text, flags=re.S):
-        if "claims.check" not in block:
-            continue
-        found |= set(re.findall(r"""["']([a-z0-9_]+)["']""", block)) & set(claims.CLAIMS)
+        if "claims.show" in block or "claims.check" in block:
+            found |= set(re.findall(KEY, block)) & set(claims.CLAIMS)
     return found
 
 
@@ -44,52 +45,131 @@ def test_each_claim_is_checked_in_its_chapter(key):
 def test_chapters_check_only_registered_claims():
     for chapter in {c.chapter for c in claims.CLAIMS.values()}:
         text = (BOOK / f"{chapter}.md").read_text()
-        for key in re.findall(r"""claims\.check\(["']([a-z0-9_]+)""", text):
-            assert key in claims.CLAIMS
+        for call in re.findall(r"claims\.(?:show|check)\((.*?)\)", text, flags=re.S):
+            for key in re.findall(KEY, call):
+                assert key in claims.CLAIMS, f"{chapter}.md checks unknown claim {key!r}"
 
 
-def test_claim_intervals_and_statuses_are_well_formed():
+# ---- the interval policy -------------------------------------------------------------
+@pytest.mark.parametrize("wording, number, expected", [
+    ("about", "22", (21.0, 23.0)),        # "about 22 mm": one unit of the last digit
+    ("about", "0.14", (0.13, 0.15)),
+    ("about", "2.9", (2.8, 3.0)),
+    ("about", "0.1", (0.09, 0.11)),       # one significant figure: the next place
+    ("about", "100", (90.0, 110.0)),      # a round number: two significant figures
+    ("about", "20", (19.0, 21.0)),
+    ("bare", "4.1", (4.05, 4.15)),        # as stated: what rounds to it
+    ("at least", "32", (31.5, math.inf)),
+    ("exact", "90", (90.0, 90.0)),
+])
+def test_interval_policy(wording, number, expected):
+    assert claims.interval(wording, number) == pytest.approx(expected)
+
+
+def test_interval_policy_order_and_range():
+    lo, hi = claims.interval("of order", "−1")
+    assert lo == pytest.approx(-math.sqrt(10)) and hi == pytest.approx(-1 / math.sqrt(10))
+    assert claims.interval("range", "10", "20") == (10.0, 20.0)
+    with pytest.raises(ValueError, match="unknown wording"):
+        claims.interval("roughly", "3")
+
+
+def test_claims_quoting_one_sentence_share_its_interval():
+    by_sentence = {}
     for c in claims.CLAIMS.values():
-        lo, hi = c.accept
-        assert lo <= hi, c.key
-        assert c.why and c.text and c.where and c.paper, c.key
+        by_sentence.setdefault(c.sentence.key, set()).add(c.sentence.accept)
+    assert all(len(v) == 1 for v in by_sentence.values())
+    # the same "about 22 mm" for every meaning
+    assert claims.SENTENCES["peak_22"].accept == claims.SENTENCES["wkb_22"].accept == (21, 23)
+
+
+def test_reproduced_means_literal():
+    for c in claims.CLAIMS.values():
         if c.expected == "reproduced":
-            assert c.reading == "literal", c.key
+            assert c.reading.literal, c.key
         if c.expected == "reading":
-            assert c.reading != "literal", c.key
+            assert not c.reading.literal, c.key
+    s = claims.SENTENCES["h"]
+    with pytest.raises(ValueError, match="'reproduced' is for Table 1 read literally"):
+        claims.Claim("x", s, "m", FIGURES, "reproduced", "", lambda st, r: 4.1)
+    with pytest.raises(ValueError, match="expected must be one of"):
+        claims.Claim("x", s, "m", LITERAL, "maybe", "", lambda st, r: 4.1)
 
 
-def _fake(value: float, **changes) -> claims.Claim:
-    base = claims.Claim("fake", "Sec. X", "a fake claim", "1", "", (0.0, 1.0), "test",
-                        "reproduced", lambda s: value, chapter="")
+# ---- checking ---------------------------------------------------------------------------
+def _fake(compute, **changes) -> claims.Claim:
+    base = claims.Claim("fake", claims.SENTENCES["h"], "a fake meaning", LITERAL,
+                        "reproduced", "", compute)
     return dataclasses.replace(base, **changes)
 
 
-def test_outcome_status_and_drift(monkeypatch):
-    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(0.5))
-    assert claims.check("fake", None).status == "reproduced"
-    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(2.0))
+@pytest.fixture
+def study():
+    return Study()
+
+
+def test_outcome_status_and_drift(monkeypatch, study):
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 4.1))
+    assert claims.check("fake", study).status == "reproduced"
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 5.0))
     with pytest.raises(claims.ReproductionDrift, match="expected: REPRODUCED"):
-        claims.check("fake", None)
+        claims.check("fake", study)
     # a claim stated as not reproduced drifts if it starts to hold
-    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(0.5, expected="not reproduced"))
-    with pytest.raises(claims.ReproductionDrift):
-        claims.check("fake", None)
     monkeypatch.setitem(claims.CLAIMS, "fake",
-                        _fake(0.5, expected="reading", reading="some reading"))
-    assert claims.check("fake", None).status == "reading"
+                        _fake(lambda s, r: 4.1, expected="not reproduced"))
+    with pytest.raises(claims.ReproductionDrift, match="expected: NOT REPRODUCED"):
+        claims.check("fake", study)
 
 
-def test_unknown_claim_and_bad_status():
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_non_finite_value_raises(monkeypatch, study, value):
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: value,
+                                                     expected="not reproduced"))
+    with pytest.raises(claims.ClaimError, match="non-finite value"):
+        claims.check("fake", study)
+
+
+def test_the_registry_checks_the_reading_actually_used(monkeypatch, study):
+    # declared literal, computed on the figures' reading
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
+        lambda s, r: s.model(FIGURES).effective_height / 1e-3))
+    with pytest.raises(claims.ClaimError, match="declares the reading"):
+        claims.check("fake", study)
+    # declared the figures' reading, computed literally
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
+        lambda s, r: s.model(("analytic", LITERAL)).effective_height / 1e-3,
+        reading=FIGURES, expected="reading"))
+    with pytest.raises(claims.ClaimError, match="declares the reading"):
+        claims.check("fake", study)
+    # declared and used alike
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
+        lambda s, r: s.model(r).effective_height / 1e-3, reading=FIGURES, expected="reading"))
+    assert claims.check("fake", study).status == "reading"
+
+
+def test_a_key_is_declared_once():
+    with pytest.raises(ValueError, match="declared twice"):
+        claims.claim("h", "again", "wavenumbers", h="reproduced")(lambda s, r: 4.1)
+
+
+def test_key_suffix_names_the_reading():
+    assert claims.CLAIMS["peak"].reading == LITERAL
+    assert claims.CLAIMS["peak@figures"].reading == FIGURES
+    r = claims.CLAIMS["peak@1ch-added"].reading
+    assert (r.chambers, r.stiffness) == (1, "added")
+
+
+def test_unknown_claim(study):
     with pytest.raises(KeyError, match="no claim"):
-        claims.check("no_such_claim", None)
-    with pytest.raises(ValueError, match="expected must be one of"):
-        _fake(0.5, expected="maybe")
+        claims.check("no_such_claim", study)
 
 
-def test_report_has_one_row_per_outcome():
-    outs = [claims.Outcome(_fake(0.5), 0.5), claims.Outcome(_fake(3.0), 3.0)]
+def test_report_and_display(monkeypatch, study):
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 4.1))
+    outs = claims.show(study, "fake", "h")
     table = claims.report_markdown(outs).splitlines()
     assert len(table) == 2 + len(outs)
-    assert "reproduced" in table[2] and "not reproduced" in table[3]
-    assert claims.counts(outs) == {"reproduced": 1, "reading": 0, "not reproduced": 1}
+    assert claims.counts(outs) == {"reproduced": 2, "reading": 0, "not reproduced": 0}
+    html = outs._repr_html_()
+    assert html.count("<tr>") == 1 + len(outs) and "overflow-wrap" in html
+    assert "Table 1 literally" in str(outs)

@@ -23,14 +23,14 @@ EXACT = UNIFORM.replace(length_scale=1e300, length=UNIFORM.length / 4)
 @pytest.fixture(scope="module")
 def paper_case():
     res = fe.solve(PAPER, 1000.0, Mesh())
-    waves = wfe.analyse(PAPER, 1000.0, segments=res.segments)
+    waves = wfe.analyse(res.segments)
     return res, waves, decomposition.decompose(res, waves)
 
 
 @pytest.fixture(scope="module")
 def uniform_case():
     res = fe.solve(UNIFORM, 1000.0, Mesh(nx=512))
-    waves = wfe.analyse(UNIFORM, 1000.0, segments=res.segments)
+    waves = wfe.analyse(res.segments)
     return res, waves, decomposition.decompose(res, waves)
 
 

@@ -50,7 +50,7 @@ def test_block_tridiagonal_solve_equals_sparse_lu():
     rhs = np.zeros(a.shape[0], dtype=complex)
     rhs[:nf] = segments.stapes_flux(PAPER, 1000.0, seg.mesh)
     ref = spla.spsolve(a.tocsc(), rhs)
-    res = fe.solve(PAPER, 1000.0, segments=seg)
+    res = fe.solve(seg)
     # Two backward-stable solvers of one well-conditioned system: agree to round-off
     # times the condition number (observed 1.4e-13).
     p = res.pressure[:-1].ravel()
@@ -199,12 +199,24 @@ def test_bad_frequency(frequency):
         fe.solve(PAPER, frequency, Mesh(nx=16))
 
 
-def test_segments_from_another_frequency_rejected():
-    # solve(model, frequency, segments=...) must not silently solve at another frequency
-    # than the one asked for ("validate at the boundary").
+def test_segments_take_no_other_frequency():
+    # solve(seg, frequency) must not silently solve at another frequency than the segments'
     seg = segments.segment_stiffness(PAPER, 1000.0, Mesh(nx=16))
-    with pytest.raises(ValueError, match="frequency"):
-        fe.solve(PAPER, 2000.0, segments=seg)
+    with pytest.raises(TypeError, match=r"fe\.solve\(segments\) takes no frequency"):
+        fe.solve(seg, 2000.0)
+    with pytest.raises(TypeError, match=r"takes no mesh"):
+        fe.solve(seg, mesh=Mesh(nx=16))
+
+
+@pytest.mark.parametrize("bad", [None, "model", 1.0])
+def test_first_argument_must_be_a_model_or_segments(bad):
+    with pytest.raises(TypeError, match="model must be a BoxModel or the Segments"):
+        fe.solve(bad, 1000.0)
+
+
+def test_model_needs_a_frequency():
+    with pytest.raises(TypeError, match="frequency \\(Hz\\) is required"):
+        fe.solve(PAPER)
 
 
 def test_peak_place_follows_the_exponential_map():

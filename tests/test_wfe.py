@@ -173,7 +173,7 @@ def test_uniform_guide_slow_wave_second_order():
 @pytest.mark.parametrize("nx", [256, 512])
 def test_uniform_guide_fe_decays_at_wfe_k(nx):
     k_wfe, waves = _slow_k(UNIFORM, nx)
-    res = fe.solve(UNIFORM, 1000.0, segments=waves.segments)
+    res = fe.solve(waves.segments)
     sel = (res.x > 5e-3) & (res.x < 25e-3)
     # fit log v = c - i k x on the stretch away from both ends
     logv = np.log(np.abs(res.v_bm[sel])) + 1j * np.unwrap(np.angle(res.v_bm[sel]))

@@ -81,7 +81,7 @@ def test_bad_input():
 @pytest.fixture(scope="module")
 def uniform_case():
     res = fe.solve(UNIFORM, 1000.0, Mesh(nx=512))
-    waves = wfe.analyse(UNIFORM, 1000.0, segments=res.segments)
+    waves = wfe.analyse(res.segments)
     return res, waves
 
 

@@ -19,13 +19,13 @@ SLOW = PAPER.replace(length_scale=70e-3, omega_base=2 * math.pi * 1000 * math.ex
 @pytest.fixture(scope="module")
 def slow_case():
     res = fe.solve(SLOW, 1000.0)
-    return res, wfe.analyse(None, None, segments=res.segments)
+    return res, wfe.analyse(res.segments)
 
 
 @pytest.fixture(scope="module")
 def paper_case():
     res = fe.solve(PAPER, 1000.0)
-    return res, wfe.analyse(None, None, segments=res.segments)
+    return res, wfe.analyse(res.segments)
 
 
 def test_uniform_guide_normalisation_is_the_identity():
@@ -34,7 +34,7 @@ def test_uniform_guide_normalisation_is_the_identity():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = fe.solve(uniform, 1000.0, Mesh(nx=256))
-    waves = wfe.analyse(None, None, segments=res.segments)
+    waves = wfe.analyse(res.segments)
     norm = decomposition.wkb_normalise(waves, iterate=True)
     assert norm.converged.all()
     # r = 1 up to the 1e-8 x-variation of the map: the eigenvalues are the plain ones
