@@ -15,9 +15,11 @@ from . import (  # noqa: E402  (the public modules, see DESIGN.md)
     elements,
     fe,
     mesh,
+    onedim,
     parameters,
     quantities,
     readings,
+    safe,
     segments,
     study,
     sweeps,
@@ -30,5 +32,5 @@ from .readings import Reading  # noqa: E402
 from .study import Study  # noqa: E402
 
 __all__ = ["BoxModel", "Mesh", "Reading", "Study", "claims", "decomposition", "dispersion",
-           "elements", "fe", "mesh", "parameters", "quantities", "readings", "segments",
-           "study", "sweeps", "wfe", "wkb", "__version__"]
+           "elements", "fe", "mesh", "onedim", "parameters", "quantities", "readings", "safe",
+           "segments", "study", "sweeps", "wfe", "wkb", "__version__"]

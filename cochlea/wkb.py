@@ -30,7 +30,7 @@ from .segments import stapes_flux
 from .wfe import Waves
 
 __all__ = ["phase_integral", "bm_velocity", "bm_velocity_flux", "stapes_amplitudes",
-           "wkb_parameter"]
+           "wkb_parameter", "backward_leak", "iteration_gains"]
 
 
 def phase_integral(x, k) -> np.ndarray:
@@ -120,3 +120,38 @@ def wkb_parameter(x, k) -> np.ndarray:
     x = check_positions(x)
     k = np.asarray(k, dtype=complex)
     return np.abs(np.gradient(k, x)) / (2 * np.abs(k) ** 2)
+
+
+def backward_leak(x, k) -> np.ndarray:
+    """How much of a WKB forward wave a uniform-guide decomposition calls backward, dB.
+
+    A WKB wave ``p = k^(-1/2) exp(-i int k dx)`` has ``p'/p = -i k - k'/(2k)``; split into
+    the local uniform-guide waves ``exp(-+i k x)`` (``p = a+ + a-``, ``p' = -i k (a+ - a-)``)
+    it gives ``a-/a+ = i eps / (2 - i eps)`` with the complex ``eps = k' / (2 k^2)`` (whose
+    magnitude is :func:`wkb_parameter`). Returns ``20 log10 |a-/a+|``: the first-order leak
+    of Eq. (39) into the backward wave, for the 1D guide.
+    """
+    x = check_positions(x)
+    k = np.asarray(k, dtype=complex)
+    if k.shape != x.shape:
+        raise ValueError(f"k must have the shape of x {x.shape}, got {k.shape}")
+    eps = np.gradient(k, x) / (2 * k**2)
+    return 20 * np.log10(np.abs(eps) / np.abs(2 - 1j * eps))
+
+
+def iteration_gains(waves: Waves, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Linear gains of the WKB-normalisation iteration for one wave, along x.
+
+    The iteration (:func:`cochlea.decomposition.wkb_normalise`) sets each wave's
+    wavenumber from ``k_cd^2 ~ k^2 - (1/4)(d ln k_cd / dx)^2``: it differentiates its own
+    iterate. A relative error ``eta exp(i q x)`` of the iterate is multiplied by about
+    ``eps q / |k|`` per step (``eps`` the :func:`wkb_parameter`). Two wavenumbers ``q``
+    matter: the scale on which ``k`` itself varies, ``q = |k'/k| = 2 eps |k|`` (a smooth
+    error: gain ``2 eps^2``), and the grid's Nyquist ``q = pi / Delta`` (round-off: gain
+    ``pi eps / (|k| Delta)``). Returns ``(smooth, grid)``, each ``(nx,)``; the iteration
+    diverges at once where the smooth gain exceeds 1, and eventually, from round-off,
+    where the grid gain does, unless it meets its tolerance first.
+    """
+    k = waves.k[:, column]
+    eps = wkb_parameter(waves.x, k)
+    return 2 * eps**2, np.pi * eps / (np.abs(k) * waves.delta)

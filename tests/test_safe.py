@@ -1,4 +1,4 @@
-"""WFE against SAFE: an independent route to the slow wave (issue: 'WFE vs SAFE').
+"""WFE against SAFE (:mod:`cochlea.safe`): an independent route to the slow wave.
 
 The semi-analytic finite element (SAFE) method of the cross-section (Bartoli et al. 2006;
 Nilsson and Finnveden 2008, in the paper) assumes p(x, y, z) = P(y, z) exp(-ikx) and a BM
@@ -20,33 +20,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from cochlea import BoxModel, Mesh, segments, wfe
-from cochlea.elements import bm_slice
+from cochlea import BoxModel, Mesh, safe, segments, wfe
 
 MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)
 
 
-def safe_wavenumbers(model: BoxModel, frequency: float, mesh: Mesh, x: float) -> np.ndarray:
-    """Forward SAFE wavenumbers at position x (rad/m), least attenuated first."""
-    omega = 2 * math.pi * frequency
-    delta = mesh.spacing(model)
-    cs = segments.cross_section(model, mesh)
-    sl = bm_slice(delta, model.bm_width, mesh.ny_bm)
-    u = sl.uniform                                 # x-uniform motions: the beam across y
-    kb = u.T @ sl.stiffness @ u / delta            # per unit length
-    mb = u.T @ sl.mass @ u / delta
-    sb = u.T @ sl.coupling
-    nb = mesh.ny_bm + 1
-    s = np.zeros((kb.shape[0], mesh.n_face))
-    s[:, mesh.bm_face_nodes] = (sb[:, :nb] + sb[:, nb:]) / delta
-    kappa = scipy.linalg.eigh(kb, mb, eigvals_only=True)[0]
-    bending = model.stiffness(x) / kappa
-    a = bending * (1 + 2j * model.damping_ratio) * kb - omega**2 * model.bm_mass * mb
-    k0sq = (omega / model.sound_speed) ** 2
-    lhs = cs.stiffness - k0sq * cs.mass - 2 * model.rho * omega**2 * s.T @ np.linalg.solve(a, s)
-    k = np.sqrt(scipy.linalg.eigvals(lhs, -cs.mass).astype(complex))
-    k = np.where(k.imag > 0, -k, k)
-    return k[np.argsort(-k.imag)]
+def safe_wavenumbers(model, frequency, mesh, x):
+    return safe.wavenumbers(model, frequency, x, mesh)
 
 
 def _wfe_slow_at(x: float, nx: int) -> complex:
