@@ -519,8 +519,8 @@ def _apical_ratio(study, reading):
     return float(k[0].imag / k[1].imag)
 
 
-@claim("zeta", "the damping ratio at which wave 1's apical Im k crosses wave 2's (WFE, "
-       "bisection to 0.002)", "wfe", zeta="not reproduced",
+@claim("zeta", "the damping ratio at which the WFE slow wave and wave 2 merge, so that the "
+       "tracked wave 1's apical Im k crosses wave 2's", "wfe", zeta="not reproduced",
        **{"zeta@figures": "not reproduced", "zeta@1ch-added": "reading"})
 def _damping_threshold(study, reading):
     return q.damping_threshold(study, reading)

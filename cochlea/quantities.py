@@ -127,8 +127,14 @@ def takeover_below_peak(study, case="fe_reading") -> float:
 
 
 def damping_threshold(study, case="fe_reading", mesh: Mesh | None = None) -> float:
-    """The damping ratio above which wave 1's apical Im k is less negative than wave 2's."""
-    return study.damping_threshold(case, "wfe", mesh=mesh)
+    """The damping ratio above which wave 1's apical Im k is less negative than wave 2's.
+
+    Where the slow wave and wave 2 merge (:meth:`cochlea.study.Study.exceptional_point`):
+    the tracked waves swap partners there. It equals the bisection on the tracked waves'
+    apical gap (:meth:`cochlea.study.Study.damping_threshold`) within that bisection's
+    bracket (a test, and the WFE chapter, check it).
+    """
+    return study.exceptional_point(case, mesh).damping_ratio
 
 
 def added_mass_grid(study, chambers: int = 2, mesh: Mesh | None = None) -> float:
@@ -214,7 +220,8 @@ class ReadingsMatrix:
         """A Markdown table: one row per quantity, one column per reading, then the paper's.
 
         ``intervals``: sentence key -> accepted interval; entries inside their row's
-        interval are set in bold, and a last column names the closest reading.
+        interval are set in bold, and a last column names the readings inside it, or the
+        closest reading and how far outside it lies.
         """
         head = ["quantity"] + [r.short for r in self.readings] + ["paper"]
         if intervals:
@@ -232,8 +239,11 @@ class ReadingsMatrix:
                 if acc is None:
                     cells.append("")
                 else:
+                    inside = [r.short for r, v in zip(self.readings, vals, strict=True)
+                              if acc[0] <= v <= acc[1]]
                     r, _, d = self.closest(label, acc)
-                    cells.append(f"{r.short} (inside)" if d == 0 else f"{r.short} ({d:.2g} off)")
+                    cells.append("inside: " + "; ".join(inside) if inside
+                                 else f"{r.short}, {d:.2g} {unit} outside".replace("  ", " "))
             out.append("| " + " | ".join(cells) + " |")
         return "\n".join(out)
 

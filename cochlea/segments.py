@@ -35,7 +35,7 @@ import scipy.linalg
 
 from .elements import assemble_1d, bm_slice, linear_1d
 from .mesh import Mesh
-from .parameters import BoxModel, check_frequency
+from .parameters import BoxModel, check_frequency, check_positions
 
 __all__ = ["CrossSection", "cross_section", "Segments", "segment_stiffness", "plate_modes",
            "PlateWarning", "radial_eigenvalue", "resolve",
@@ -201,7 +201,8 @@ class PlateWarning(UserWarning):
     """A BM slice has an in-vacuo mode well below its radial (x-uniform) first mode."""
 
 
-def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None) -> Segments:
+def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None,
+                      centres=None) -> Segments:
     """Condensed dynamic stiffness ``D~(n)`` of every segment at ``frequency`` (Eqs. 23-25).
 
     Parameters
@@ -212,6 +213,10 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         Hz.
     mesh : Mesh, optional
         Defaults to the paper's ``Mesh()``.
+    centres : array_like, optional
+        Centre positions (m) of the segments to build, each of the mesh's length
+        ``Delta``; default the mesh's own ``nx`` centres. Other positions give segments
+        of a waveguide that is uniform at those places (for single-segment wave analyses).
 
     Returns
     -------
@@ -233,7 +238,7 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
             f"B = {model.bm_width:.3g} m) has a spurious mode at {kappa[0] / kappa_radial:.2f} "
             "of the radial mode's stiffness: the ACM plate is non-conforming when "
             "Delta > B / ny_bm; use more segments (nx)", PlateWarning, stacklevel=2)
-    x = mesh.x_centres(model)
+    x = mesh.x_centres(model) if centres is None else check_positions(centres, model.length)
     # D(n): the slice's first radial (x-uniform) in-vacuo frequency = sqrt(s(x_n) / m0)
     bending = model.stiffness(x) / kappa_radial
     eta = 2 * model.damping_ratio

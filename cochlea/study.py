@@ -199,6 +199,28 @@ class Study:
 
         return self._get(key, lambda: sweeps.bisect(gap, 0.1, 0.3, 2e-3).value)
 
+    def exceptional_point(self, case="fe_reading", mesh: Mesh | None = None,
+                          start=None) -> sweeps.ExceptionalPoint:
+        """Where the case's slow wave and wave 2 merge (:func:`cochlea.sweeps.exceptional_point`).
+
+        Started from this study's tracked WFE waves on its own mesh (where waves 1 and 2 come
+        closest), or from ``start``, another :class:`~cochlea.sweeps.ExceptionalPoint` (for
+        a refined mesh: continuation from the paper grid's point).
+        """
+        kind, reading = self.case(case)
+        key = ("ep", kind, reading, mesh or self.mesh, start)
+        if start is None and mesh is not None and mesh != self.mesh:
+            start = self.exceptional_point(case)
+        if start is None:
+            w = self.waves((kind, reading))
+            n = int(np.argmin(np.abs(w.k[:, 0] - w.k[:, 1])))
+            guess = (float(w.x[n]), float(self.model((kind, reading)).damping_ratio),
+                     complex(w.k[n, 0]), complex(w.k[n, 1]))
+        else:
+            guess = (start.x, start.damping_ratio, start.k * (1 + 1e-3), start.k * (1 - 1e-3))
+        return self._get(key, lambda: sweeps.exceptional_point(
+            self.model((kind, reading)), self.frequency, mesh or self.mesh, guess))
+
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:
         """The two forward roots of Eq. (9) followed continuously, ``(len(x), 2)``."""
         return dispersion.wavenumbers_3d(self.model(case, "analytic"), x, self.frequency)

@@ -20,7 +20,8 @@ from . import dispersion, fe, wfe
 from .mesh import Mesh
 from .parameters import BoxModel
 
-__all__ = ["Bisection", "bisect", "apical_gap", "damping_threshold", "peak_places", "mesh_study"]
+__all__ = ["Bisection", "bisect", "apical_gap", "damping_threshold", "peak_places", "mesh_study",
+           "ExceptionalPoint", "exceptional_point"]
 
 
 @dataclass(frozen=True)
@@ -152,3 +153,97 @@ def mesh_study(model: BoxModel, frequency: float, meshes: Iterable[Mesh],
                progress: bool = False) -> list[fe.FEResult]:
     """The FE response on each mesh (for convergence studies)."""
     return [fe.solve(model, frequency, m) for m in _progress(list(meshes), progress, "meshes")]
+
+
+@dataclass(frozen=True)
+class ExceptionalPoint:
+    """Where two forward waves of a segment merge: a double eigenvalue of ``T``.
+
+    Attributes
+    ----------
+    x : float
+        Segment centre, m.
+    damping_ratio : float
+    k : complex
+        The double wavenumber, rad/m.
+    residual : float
+        ``|k_a - k_b| / |k|`` at the solution.
+    """
+
+    x: float
+    damping_ratio: float
+    k: complex
+    residual: float
+
+
+def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float) -> np.ndarray:
+    """Forward wavenumbers of one segment of ``mesh`` centred at ``x``, rad/m."""
+    from .segments import segment_stiffness
+
+    seg = segment_stiffness(model, frequency, mesh, centres=[x])
+    return wfe.analyse(seg, track=False).k[0]
+
+
+def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = None,
+                      guess: tuple[float, float, complex, complex] | None = None,
+                      ) -> ExceptionalPoint:
+    """The place and damping at which the slow wave and wave 2 merge (one segment).
+
+    The tracked WFE's damping threshold (:func:`damping_threshold`) is where the tracked
+    slow wave stops ending on the strongly attenuated branch: as the damping crosses it,
+    the two waves' paths along x swap partners, through a point ``(x*, zeta*)`` at which the
+    two are one, a double eigenvalue of the segment's transfer matrix. That point is found
+    here directly, on a single segment at a continuous position ``x``: the squared
+    difference of the two wavenumbers, an analytic function of ``(x, zeta)``, is driven to
+    zero (``scipy.optimize.least_squares``), following the pair from the guess. It is an
+    independent route to the threshold (no tracking along 512 segments), and cheap enough
+    for refined cross-sections.
+
+    Parameters
+    ----------
+    model : BoxModel
+        Its ``damping_ratio`` is the starting damping when no ``guess`` is given.
+    frequency : float
+        Hz.
+    mesh : Mesh, optional
+        The segment's cross-section and length (``L / nx``).
+    guess : (x, zeta, k_a, k_b), optional
+        Start: position (m), damping ratio, and the two wavenumbers (rad/m) to follow.
+        Default: from the tracked WFE waves of ``model``, where waves 1 and 2 come closest.
+    """
+    from scipy.optimize import least_squares
+
+    mesh = Mesh() if mesh is None else mesh
+    if guess is None:
+        w = wfe.analyse(model, frequency, mesh)
+        n = int(np.argmin(np.abs(w.k[:, 0] - w.k[:, 1])))
+        guess = (float(w.x[n]), float(model.damping_ratio), complex(w.k[n, 0]),
+                 complex(w.k[n, 1]))
+    x0, z0, ka, kb = guess
+    scale = abs(ka) + abs(kb)
+    state = {"pair": (ka, kb)}
+
+    def pair_at(p):
+        k = _segment_waves(model.replace(damping_ratio=float(p[1])), frequency, mesh,
+                           float(p[0]) * model.length)
+        i = int(np.argmin(np.abs(k - state["pair"][0])))
+        d = np.abs(k - state["pair"][1])
+        d[i] = np.inf
+        j = int(np.argmin(d))
+        return k[i], k[j]
+
+    def residual(p):
+        a, b = pair_at(p)
+        state["pair"] = (a, b)
+        d = (a - b) ** 2 / scale**2
+        return [d.real, d.imag]
+
+    sol = least_squares(residual, [x0 / model.length, z0], bounds=([0.0, 1e-3], [1.0, 2.0]),
+                        xtol=1e-12, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    a, b = pair_at(sol.x)
+    k = 0.5 * (a + b)
+    res = float(abs(a - b) / abs(k))
+    if not sol.success or res > 1e-3:
+        raise RuntimeError(f"exceptional_point: no double eigenvalue found from the guess "
+                           f"(x={x0!r} m, zeta={z0!r}); closest |k_a - k_b|/|k| = {res:.2e}")
+    return ExceptionalPoint(float(sol.x[0] * model.length), float(sol.x[1]), complex(k), res)

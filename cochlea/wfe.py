@@ -77,7 +77,7 @@ def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
                np.abs(bm[:, :nb, nb:] - np.swapaxes(bm[:, :nb, nb:], 1, 2)).max()) / scale
     if asym > 1e-10:
         raise ValueError(f"segments are not mirror-symmetric (relative asymmetry {asym:.2e})")
-    nx = seg.mesh.nx
+    nx = len(seg.x)
     cs = cross_section(seg.model, seg.mesh)
     k0sq = (seg.omega / seg.model.sound_speed) ** 2
     delta = seg.mesh.spacing(seg.model)
