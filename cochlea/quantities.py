@@ -28,14 +28,20 @@ from .mesh import Mesh
 from .parameters import BoxModel
 from .readings import READINGS, Reading
 
-__all__ = ["NEAR_FIELD", "MM", "near_field_decay", "departure", "peak_place", "peak_level",
+__all__ = ["NEAR_FIELD", "BASAL_WINDOW", "MM", "near_field_decay", "departure", "peak_place",
+           "peak_level",
            "wkb_departure", "wave2_takeover", "takeover_below_peak", "damping_threshold",
            "added_mass_grid", "added_mass_eq8", "added_mass_exact_3d", "largest_re_k",
-           "elements_per_wavelength", "backward_level", "ReadingsMatrix", "readings_matrix"]
+           "elements_per_wavelength", "backward_level", "ReadingsMatrix", "readings_matrix",
+           "ReKConvergence", "re_k_convergence", "median_level_difference", "launch_offsets",
+           "iteration_study"]
 
 MM = 1e-3
 #: Where comparisons "from the base" start, m (see the module docstring).
 NEAR_FIELD = 1e-3
+#: The window of the basal levels compared in :func:`median_level_difference`, m: past the
+#: near field, basal of every reading's peak.
+BASAL_WINDOW = (5e-3, 15e-3)
 
 
 def near_field_decay(study, case="fe_reading") -> float:
@@ -326,3 +332,122 @@ def readings_matrix(study, readings=READINGS, executor=None,
     for j, fut in futures.items():
         values[:, j] = fut.result()
     return ReadingsMatrix(tuple(r[:4] for r in rows), readings, values)
+
+
+# ---- convergence and the WKB's launch ------------------------------------------------------
+@dataclass(frozen=True)
+class ReKConvergence:
+    """The slow wave's largest ``Re k`` against the segment count, and its ``Delta -> 0`` limit.
+
+    Attributes
+    ----------
+    nx : tuple of int
+    re_k : ndarray
+        Largest ``Re k`` of the tracked slow wave on each mesh, 1/mm.
+    x : ndarray
+        Where it lies, mm.
+    per_wavelength : ndarray
+        Segments per wavelength there.
+    orders : ndarray
+        Observed orders ``log2(d_i / d_{i+1})`` of the successive differences.
+    richardson : float
+        Richardson extrapolation of the two finest meshes at order 2, 1/mm.
+    safe : float
+        The SAFE cross-section eigenproblem's largest ``Re k`` for the same wave
+        (:func:`cochlea.safe.follow`, ``Delta -> 0``), 1/mm.
+    """
+
+    nx: tuple
+    re_k: np.ndarray
+    x: np.ndarray
+    per_wavelength: np.ndarray
+    orders: np.ndarray
+    richardson: float
+    safe: float
+
+
+def re_k_convergence(study, case="fe_reading", nxs=(512, 1024, 2048, 4096)) -> ReKConvergence:
+    """:class:`ReKConvergence` of a case on meshes with ``nxs`` segments (same cross-section)."""
+    from .safe import follow
+
+    m = study.mesh
+    rows = []
+    for nx in nxs:
+        w = study.waves(case, mesh=Mesh(nx=nx, ny_bm=m.ny_bm, ny_rest=m.ny_rest, nz=m.nz))
+        k = w.k[:, 0]
+        i = int(np.argmax(k.real))
+        rows.append((k.real[i] / 1e3, w.x[i] / MM, 2 * np.pi / k.real[i] / w.delta, w))
+    re_k = np.array([r[0] for r in rows])
+    diffs = np.abs(np.diff(re_k))
+    orders = np.log2(diffs[:-1] / diffs[1:]) if len(diffs) > 1 else np.array([])
+    richardson = float(re_k[-1] + (re_k[-1] - re_k[-2]) / 3) if len(re_k) > 1 else float("nan")
+    w = rows[-1][3]
+    k = w.k[:, 0]
+    i = int(np.argmax(k.real))
+    xs = np.linspace(w.x[i] - MM, w.x[i] + MM, 41)
+    guide = np.interp(xs, w.x, k.real) + 1j * np.interp(xs, w.x, k.imag)
+    ks = follow(study.model(case), study.frequency, xs, guide, w.segments.mesh)
+    return ReKConvergence(tuple(nxs), re_k, np.array([r[1] for r in rows]),
+                          np.array([r[2] for r in rows]), orders, richardson,
+                          float(ks.real.max() / 1e3))
+
+
+def median_level_difference(x, v_a, v_b, window=BASAL_WINDOW) -> float:
+    """Median of ``20 log10 |v_a / v_b|`` over ``window`` (m), dB."""
+    x = np.asarray(x)
+    sel = (x > window[0]) & (x < window[1])
+    return float(np.median(20 * np.log10(np.abs(np.asarray(v_a)[sel] / np.asarray(v_b)[sel]))))
+
+
+def launch_offsets(model: BoxModel, frequency: float, n: int = 1401) -> dict[str, float]:
+    """How far a WKB wave launched at the stapes lies above the exact 1D response, dB.
+
+    For the 1D model ``model`` (:mod:`cochlea.onedim`), medians over 5-15 mm:
+    ``"uniform"``, the WKB launched as in a uniform guide (as the WFE's WKB is);
+    ``"wkb"``, launched with the WKB wave's own derivative; and ``"hankel"``, the
+    stiffness-controlled exponential cochlea's closed form of the first,
+    ``20 log10(|H_1(z_0)| sqrt(pi z_0 / 2))`` with ``z_0 = k(0) l``; also ``"z0"``.
+    """
+    from scipy.special import hankel2
+
+    from . import onedim
+
+    x = np.linspace(0.0, model.length, n)
+    exact = onedim.solve(model, frequency, x)
+    out = {launch: median_level_difference(x, onedim.wkb(model, frequency, x, launch).v_bm,
+                                           exact.v_bm) for launch in ("uniform", "wkb")}
+    omega = 2 * np.pi * frequency
+    z0 = float(omega * np.sqrt(model.chambers * model.rho / (model.effective_height
+                                                             * model.stiffness(0.0)))
+               * model.length_scale)
+    out["z0"] = z0
+    out["hankel"] = float(20 * np.log10(abs(hankel2(1, z0)) * np.sqrt(np.pi * z0 / 2)))
+    return out
+
+
+def iteration_study(model: BoxModel, frequency: float, length_scales, place: float = 21e-3,
+                    mesh: Mesh | None = None) -> list[dict]:
+    """The WKB-normalisation iteration of the slow wave in cochleae of different map scales.
+
+    For each length scale ``l`` (m) the base frequency is set so that the natural-frequency
+    place of ``frequency`` stays at ``place`` (m); the WFE waves are computed, the
+    iteration run (:func:`cochlea.decomposition.wkb_normalise`), and its gains at the base
+    (:func:`cochlea.wkb.iteration_gains`) returned with the outcome: dicts with keys
+    ``l, eps, smooth, grid, converged, iterations, smallest_change``.
+    """
+    from . import decomposition, wfe, wkb
+
+    out = []
+    for ell in length_scales:
+        m = model.replace(length_scale=ell,
+                          omega_base=2 * np.pi * frequency * np.exp(place / ell))
+        w = wfe.analyse(m, frequency, mesh)
+        smooth, grid = wkb.iteration_gains(w)
+        norm = decomposition.wkb_normalise(w, iterate=True)
+        h = norm.history[:, 0]
+        h = h[np.isfinite(h)]
+        out.append(dict(l=ell, eps=float(wkb.wkb_parameter(w.x, w.k[:, 0])[0]),
+                        smooth=float(smooth[0]), grid=float(grid[0]),
+                        converged=bool(norm.converged[0]), iterations=len(h),
+                        smallest_change=float(h.min())))
+    return out
