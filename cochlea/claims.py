@@ -91,7 +91,11 @@ def interval(wording: str, number: str = "", upper: str = "") -> tuple[float, fl
     upper : str
         The upper end, for ``"range"``.
     """
-    x = float(number.replace("−", "-"))
+    try:
+        x = float(number.replace("−", "-"))
+    except ValueError:
+        raise ValueError(f"number must be a number as the paper writes it, got {number!r}") \
+            from None
     if wording == "exact":
         return (x, x)
     if wording == "range":
@@ -761,6 +765,8 @@ def check(key: str, study: Study) -> Outcome:
     """
     if key not in CLAIMS:
         raise KeyError(f"no claim {key!r}; known: {', '.join(CLAIMS)}")
+    if not isinstance(study, Study):
+        raise TypeError(f"study must be a cochlea.Study, got {type(study).__name__}")
     c = CLAIMS[key]
     with study.recording() as used:
         value = float(c.compute(study, c.reading))

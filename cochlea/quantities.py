@@ -208,6 +208,9 @@ class ReadingsMatrix:
 
     def value(self, label: str, reading: Reading) -> float:
         """The entry of row ``label`` under ``reading``."""
+        if reading not in self.readings:
+            raise ValueError(f"reading must be one of the matrix's readings "
+                             f"{[r.short for r in self.readings]}, got {reading!r}")
         return float(self.values[self._row(label), list(self.readings).index(reading)])
 
     def closest(self, label: str, accept: tuple[float, float]) -> tuple[Reading, float, float]:
@@ -314,6 +317,9 @@ def readings_matrix(study, readings=READINGS, executor=None,
     >>> m = readings_matrix(Study(), readings=[Reading(1, "added")])  # doctest: +SKIP
     """
     readings = tuple(readings)
+    bad = [r for r in readings if not isinstance(r, Reading)]
+    if bad or not readings:
+        raise ValueError(f"readings must be a non-empty sequence of Reading, got {readings!r}")
     rows = _rows()
     futures = {}
     if executor is not None:
@@ -370,6 +376,10 @@ def re_k_convergence(study, case="fe_reading", nxs=(512, 1024, 2048, 4096)) -> R
     """:class:`ReKConvergence` of a case on meshes with ``nxs`` segments (same cross-section)."""
     from .safe import follow
 
+    nxs = tuple(nxs)
+    if len(nxs) < 2 or any(type(n) is not int or n < 2 for n in nxs) or \
+            any(b <= a for a, b in zip(nxs, nxs[1:], strict=False)):
+        raise ValueError(f"nxs must be at least two increasing integers >= 2, got {nxs!r}")
     m = study.mesh
     rows = []
     for nx in nxs:
@@ -412,6 +422,8 @@ def launch_offsets(model: BoxModel, frequency: float, n: int = 1401) -> dict[str
 
     from . import onedim
 
+    if type(n) is not int or n < 3:
+        raise ValueError(f"n must be an integer >= 3, got {n!r}")
     x = np.linspace(0.0, model.length, n)
     exact = onedim.solve(model, frequency, x)
     out = {launch: median_level_difference(x, onedim.wkb(model, frequency, x, launch).v_bm,
@@ -437,6 +449,10 @@ def iteration_study(model: BoxModel, frequency: float, length_scales, place: flo
     """
     from . import decomposition, wfe, wkb
 
+    length_scales = list(length_scales)
+    if not length_scales or not all(isinstance(v, float | int) and not isinstance(v, bool)
+                                    and np.isfinite(v) and v > 0 for v in length_scales):
+        raise ValueError(f"length_scales must be positive lengths in m, got {length_scales!r}")
     out = []
     for ell in length_scales:
         m = model.replace(length_scale=ell,

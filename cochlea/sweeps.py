@@ -219,7 +219,14 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         n = int(np.argmin(np.abs(w.k[:, 0] - w.k[:, 1])))
         guess = (float(w.x[n]), float(model.damping_ratio), complex(w.k[n, 0]),
                  complex(w.k[n, 1]))
-    x0, z0, ka, kb = guess
+    try:
+        x0, z0, ka, kb = (float(guess[0]), float(guess[1]), complex(guess[2]),
+                          complex(guess[3]))
+    except (TypeError, ValueError, IndexError):
+        raise ValueError(f"guess must be (x m, damping ratio, k_a, k_b rad/m), got {guess!r}") \
+            from None
+    if not (0 <= x0 <= model.length and z0 > 0 and ka != kb):
+        raise ValueError(f"guess must have 0 <= x <= L, zeta > 0 and k_a != k_b, got {guess!r}")
     scale = abs(ka) + abs(kb)
     state = {"pair": (ka, kb)}
 
