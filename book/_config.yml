@@ -56,6 +56,7 @@ repository:
 sphinx:
   local_extensions:
     ipynb_download: _ext       # puts book/_ext on sys.path (the extension is listed below)
+    paper_role: _ext           # the {paper} role (book/_ext/paper_role.py)
   config:
     # The complete extension list. It replaces Jupyter Book's default list in order to leave
     # out sphinx_thebe (it writes the web URL of the thebe library and a Binder config into
@@ -76,6 +77,7 @@ sphinx:
       - sphinxcontrib.bibtex       # references.bib
       - sphinx-mathjax-offline     # MathJax 3 from the package, copied to _static/mathjax/
       - ipynb_download             # book/_ext: the executed .ipynb next to the .md download
+      - paper_role                 # book/_ext: {paper}`...`, the paper's numbers, marked
     # Figures and tables numbered across the whole book (no chapter prefix), so that the
     # numbers can match the paper's "Fig. 1" ... "Fig. 7" and "Table 1".
     numfig: true
