@@ -64,7 +64,7 @@ OPTION = re.compile(r"^\s*:([\w-]+):\s?(.*)$")
 YAML_ALT = re.compile(r"^\s*alt:\s*(.*)$")
 
 _RANGE = r"(?:\s*(?:–|—|-|to|and|or|,|&)\s*\(?\d+[a-z]?\)?(?:\s*\([a-z]\))?)*"
-STRUCTURAL = [re.compile(p) for p in (
+STRUCTURAL = [re.compile(p, re.M) for p in (
     r"\b(?:Eqs?|Equations?|Figs?|Figures?|Secs?|Sections?|Tables?)\.?\s*\(?\d+[a-z]?\)?"
     r"(?:\s*\([a-z]\))?" + _RANGE,
     r"\bwaves?\s+\d+" + _RANGE,
