@@ -71,7 +71,7 @@ STRUCTURAL = [re.compile(p, re.M) for p in (
     r"\b[123]D\b",
     r"\b(?:512|256)\s*[×x]\s*\(\s*8\s*[×x]\s*4\s*\)",
     r"\b(?:8\s*[×x]\s*4|16\s*[×x]\s*8)\b",
-    r"\b(?:512|256)[\s-]+(?:longitudinal\s+)?(?:elements|segments|slices)\b",
+    r"\b(?:512|256)[\s-]+(?:longitudinal\s+)?(?:elements?|segments?|slices?)\b",
     r"^\s*\d+\.\s",
     r"\b(?:Python|Jupyter Book|MathJax|Sphinx)\s+\d+(?:\.\d+)*(?:\.x)?",
 )]
