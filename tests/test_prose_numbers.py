@@ -254,3 +254,15 @@ def test_scan_catches(sentence: str) -> None:
 ])
 def test_scan_allows(sentence: str) -> None:
     assert scan(sentence) == [], scan(sentence)
+
+
+def test_scan_catches_a_number_planted_in_a_clean_chapter(tmp_path: Path) -> None:
+    source = (BOOK / "box_model.md").read_text(encoding="utf-8")
+    assert scan(source) == []
+    lines = source.splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("## Parameters")) + 2
+    lines.insert(at, "The peak is at 20.6 mm.")
+    planted = tmp_path / "box_model.md"
+    planted.write_text("\n".join(lines), encoding="utf-8")
+    hits = scan(planted.read_text(encoding="utf-8"), "book/box_model.md")
+    assert hits == [f"book/box_model.md:{at + 1}: '20.6' in \"The peak is at 20.6 mm.\""]
