@@ -47,7 +47,7 @@ from test_notebooks import BOOK, chapter_path, read_notebook, toc_files
 #: Chapters converted in parallel by the lead (each still fails; strict: an unexpected pass
 #: fails too, so the mark is removed as soon as the chapter is clean). The report is here
 #: because it does not pass yet either (its policy examples and two of the paper's numbers).
-BEING_CONVERTED = {"wfe", "decomposition", "report", "performance"}
+BEING_CONVERTED = {"performance"}
 
 NUMBER = re.compile(r"(?<![\w.])[-−+]?\d+(?:[.,]\d+)*%?")
 _ROLES = ("glue", "glue:text", "glue:md", "glue:any", "glue:figure", "paper", "cite",
@@ -67,7 +67,7 @@ _RANGE = r"(?:\s*(?:–|—|-|to|and|or|,|&)\s*\(?\d+[a-z]?\)?(?:\s*\([a-z]\))?)
 STRUCTURAL = [re.compile(p, re.M) for p in (
     r"\b(?:Eqs?|Equations?|Figs?|Figures?|Secs?|Sections?|Tables?)\.?\s*\(?\d+[a-z]?\)?"
     r"(?:\s*\([a-z]\))?" + _RANGE,
-    r"\bwaves?\s+\d+" + _RANGE,
+    r"(?i:\bwaves?)\s+\d+" + _RANGE,
     r"\b[123]D\b",
     r"\b(?:512|256)\s*[×x]\s*\(\s*8\s*[×x]\s*4\s*\)",
     r"\b(?:8\s*[×x]\s*4|16\s*[×x]\s*8)\b",
