@@ -170,7 +170,7 @@ class Sentence:
     why: str
 
 
-def _s(key, where, quote, stated, unit, wording, number="", upper="", why=None):
+def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=None):
     if wording in CRITERIA:
         accept, reason = CRITERIA[wording]
         why = why or f"'{wording}': {reason}"
@@ -187,90 +187,277 @@ def _s(key, where, quote, stated, unit, wording, number="", upper="", why=None):
 
 _ADDED = interval("about", "0.27")
 SENTENCES: dict[str, Sentence] = {s.key: s for s in [
-    _s("h", "Table 1", "Effective height of fluid chamber h 4.1 mm", "4.1 mm", "mm", "bare",
-       "4.1"),
-    _s("added_mass", "Sec. II", "This is equal to 2ρ(a−b)/h, or about 0.27 kg/m²",
-       "about 0.27 kg/m²", "kg/m²", "about", "0.27"),
-    _s("mass_1d", "Sec. II", "in the 1D case, where this additional mass must be included "
-       "… m₀ is taken as 0.3 kg/m²", "0.03 + about 0.27 = 0.3 kg/m²", "kg/m²", "about",
-       "0.30", why="0.03 kg/m² plus the interval of 'about 0.27 kg/m²'"),
-    _s("similar_20", "Sec. II, Fig. 2", "For x less than about 20 mm … [wave 1] is similar "
-       "to that calculated using Eq. (7)", "about 20 mm", "mm", "about", "20",
-       why="'about': ±1 unit; the place up to which the roots are 'similar' (within 10%)"),
-    _s("order_1", "Sec. II, Fig. 2", "Beyond this position the imaginary part of the "
-       "wavenumber is negative, with an almost constant value of order −1 mm⁻¹",
-       "of order −1 mm⁻¹", "1/mm", "of order", "-1"),
-    _s("decay_1mm", "Sec. II", "decaying exponentially with an exponential decay length of "
-       "about 1 mm", "about 1 mm", "mm", "about", "1"),
-    _s("high_freq", "Sec. II", "in good agreement with the result obtained from Eq. (7) if "
-       "the high frequency limit for Z_BM(x) is taken", "good agreement", "ratio",
-       "good agreement"),
-    _s("wave2_base", "Sec. II", "[wave 2] has a significant imaginary component even at the "
-       "base, with a value of about (0.1 mm)⁻¹", "about 0.1 mm (decay length)", "mm", "about",
-       "0.1"),
-    _s("fe_added_mass", "Sec. III b", "[the added mass] is somewhat smaller for the FE grid "
-       "used here than it was for the analytic model in Sec. II", "somewhat smaller",
-       "ratio", "somewhat smaller"),
-    _s("n_waves", "Sec. III b", "There are thus 90 eigenvalues of the transfer matrix T",
-       "90", "", "exact", "90"),
-    _s("n_forward", "Sec. III b", "Only half of these will be propagating in the forward "
-       "direction", "45", "", "exact", "45"),
-    _s("only_wave1", "Sec. III b", "only the wave labelled 1 in Fig. 5 (a) has a small "
-       "imaginary part to its wavenumber at the base", "1 wave", "waves", "exact", "1",
-       why="an exact count; 'small': |Im k| below 1 mm⁻¹, the scale of Fig. 5(b)"),
-    _s("wave1_phase", "Sec. III b, Fig. 6", "a pressure distribution which is in phase "
-       "across each fluid chamber", "in phase", "min/max", "in phase"),
-    _s("waves234", "Sec. III b, Fig. 6", "waves 2 to 4 correspond to higher-order fluid "
-       "modes, whose pressure distributions have both positive and negative components in "
-       "each chamber", "3 of 3", "waves", "both signs"),
-    _s("wave5", "Sec. III b, Fig. 5c", "Wave 5 is due to the second bending mode of the BM",
-       "second bending mode", "fraction", "second bending mode"),
-    _s("apical_order", "Sec. III b", "the imaginary part of the wavenumber [of wave 1] at "
-       "apical positions is much more negative than for wave 2", "much more negative",
-       "ratio", "much more negative"),
-    _s("zeta", "Sec. III b", "if the effective damping ratio were greater than about 0.14 … "
-       "wave 1 had a less negative imaginary part than wave 2 at apical locations",
-       "about 0.14", "", "about", "0.14"),
-    _s("lambda_min", "Sec. III b", "The minimum wavelength of the slow wave is about 2.2 mm",
-       "about 2.2 mm", "mm", "about", "2.2"),
-    _s("re_k_peak", "Sec. III b", "the peak real wavenumber is about 2.9 mm⁻¹",
-       "about 2.9 mm⁻¹", "1/mm", "about", "2.9"),
-    _s("per_wavelength", "Sec. III b", "there are at least 32 elements per wavelength",
-       "at least 32", "elements", "at least", "32"),
-    _s("nx256_place", "Sec. III b", "256 longitudinal elements … gives results that are very "
-       "similar to those shown here", "very similar", "mm", "very similar (place)"),
-    _s("nx256_level", "Sec. III b", "256 longitudinal elements … gives results that are very "
-       "similar to those shown here", "very similar", "dB", "very similar (level)"),
-    _s("wkb_22", "Sec. III b, Fig. 3", "The results of the full finite element model are thus "
-       "in reasonable agreement with those predicted using only the slow wave up to about "
-       "x=22 mm", "about 22 mm", "mm", "about", "22"),
-    _s("falls_less", "Sec. III b, Fig. 3", "The less rapid fall off in the results of the "
-       "full finite element model just apical of the peak, compared those using the WKB "
-       "method", "less rapid fall-off", "dB", "less rapid fall-off"),
-    _s("completeness", "Sec. IV, Eq. (33)", "[the waves' contributions make up] the overall "
-       "modal BM velocity", "exact", "relative", "round-off"),
-    _s("wave1_wkb", "Sec. IV, Fig. 7", "The WKB result for wave 1 is seen to be in "
-       "reasonable agreement with the calculated contribution of this wave", "reasonable "
-       "agreement", "dB", "reasonable agreement"),
-    _s("peak_22", "Sec. IV, Fig. 7", "beyond the peak response at this frequency, at about "
-       "22 mm along the cochlea, where the contribution of wave 2 begins to dominate",
-       "about 22 mm", "mm", "about", "22"),
-    _s("backward_10_20", "Sec. IV", "The amplitude of the backwards travelling slow wave … is "
-       "only 10 dB to 20 dB below that of the forward travelling wave", "10 dB to 20 dB",
-       "dB", "range", "10", "20"),
-    _s("backward_phase", "Sec. IV", "its phase, tellingly, is also very similar to that of "
-       "the forward travelling wave", "very similar", "slope ratio", "very similar (phase)"),
-    _s("k_unchanged", "Sec. IV", "the wavenumber distributions calculated from the "
-       "eigenvalues of the transfer matrix for c(n) and d(n) are not significantly "
-       "different", "not significantly different", "relative", "not significantly different"),
-    _s("iteration", "Sec. IV", "This new transfer matrix must be calculated for each "
-       "individual mode using an iterative procedure", "converges (implied)", "converged",
-       "converges"),
-    _s("forward_hardly", "Sec. IV", "The changes to these new eigenvectors hardly affect the "
-       "estimated amplitudes of the forward going waves", "hardly affected", "dB",
-       "hardly affect"),
-    _s("backward_100", "Sec. IV", "so that its amplitude [is] now about 100 dB less than "
-       "that of the forward going waves", "about 100 dB", "dB", "about", "100"),
+    _s(
+        key="h",
+        where="Table 1",
+        quote="Effective height of fluid chamber h 4.1 mm",
+        stated="4.1 mm",
+        unit="mm",
+        wording="bare",
+        number="4.1"),
+    _s(
+        key="added_mass",
+        where="Sec. II",
+        quote="This is equal to 2ρ(a−b)/h, or about 0.27 kg/m²",
+        stated="about 0.27 kg/m²",
+        unit="kg/m²",
+        wording="about",
+        number="0.27"),
+    _s(
+        key="mass_1d",
+        where="Sec. II",
+        quote="in the 1D case, where this additional mass must be included … m₀ is taken as 0.3 "
+              "kg/m²",
+        stated="0.03 + about 0.27 = 0.3 kg/m²",
+        unit="kg/m²",
+        wording="about",
+        number="0.30",
+        why="0.03 kg/m² plus the interval of 'about 0.27 kg/m²'"),
+    _s(
+        key="similar_20",
+        where="Sec. II, Fig. 2",
+        quote="For x less than about 20 mm … [wave 1] is similar to that calculated using Eq. (7)",
+        stated="about 20 mm",
+        unit="mm",
+        wording="about",
+        number="20",
+        why="'about': ±1 unit; the place up to which the roots are 'similar' (within 10%)"),
+    _s(
+        key="order_1",
+        where="Sec. II, Fig. 2",
+        quote="Beyond this position the imaginary part of the wavenumber is negative, with an "
+              "almost constant value of order −1 mm⁻¹",
+        stated="of order −1 mm⁻¹",
+        unit="1/mm",
+        wording="of order",
+        number="-1"),
+    _s(
+        key="decay_1mm",
+        where="Sec. II",
+        quote="decaying exponentially with an exponential decay length of about 1 mm",
+        stated="about 1 mm",
+        unit="mm",
+        wording="about",
+        number="1"),
+    _s(
+        key="high_freq",
+        where="Sec. II",
+        quote="in good agreement with the result obtained from Eq. (7) if the high frequency limit "
+              "for Z_BM(x) is taken",
+        stated="good agreement",
+        unit="ratio",
+        wording="good agreement"),
+    _s(
+        key="wave2_base",
+        where="Sec. II",
+        quote="[wave 2] has a significant imaginary component even at the base, with a value of "
+              "about (0.1 mm)⁻¹",
+        stated="about 0.1 mm (decay length)",
+        unit="mm",
+        wording="about",
+        number="0.1"),
+    _s(
+        key="fe_added_mass",
+        where="Sec. III b",
+        quote="[the added mass] is somewhat smaller for the FE grid used here than it was for the "
+              "analytic model in Sec. II",
+        stated="somewhat smaller",
+        unit="ratio",
+        wording="somewhat smaller"),
+    _s(
+        key="n_waves",
+        where="Sec. III b",
+        quote="There are thus 90 eigenvalues of the transfer matrix T",
+        stated="90",
+        unit="",
+        wording="exact",
+        number="90"),
+    _s(
+        key="n_forward",
+        where="Sec. III b",
+        quote="Only half of these will be propagating in the forward direction",
+        stated="45",
+        unit="",
+        wording="exact",
+        number="45"),
+    _s(
+        key="only_wave1",
+        where="Sec. III b",
+        quote="only the wave labelled 1 in Fig. 5 (a) has a small imaginary part to its wavenumber "
+              "at the base",
+        stated="1 wave",
+        unit="waves",
+        wording="exact",
+        number="1",
+        why="an exact count; 'small': |Im k| below 1 mm⁻¹, the scale of Fig. 5(b)"),
+    _s(
+        key="wave1_phase",
+        where="Sec. III b, Fig. 6",
+        quote="a pressure distribution which is in phase across each fluid chamber",
+        stated="in phase",
+        unit="min/max",
+        wording="in phase"),
+    _s(
+        key="waves234",
+        where="Sec. III b, Fig. 6",
+        quote="waves 2 to 4 correspond to higher-order fluid modes, whose pressure distributions "
+              "have both positive and negative components in each chamber",
+        stated="3 of 3",
+        unit="waves",
+        wording="both signs"),
+    _s(
+        key="wave5",
+        where="Sec. III b, Fig. 5c",
+        quote="Wave 5 is due to the second bending mode of the BM",
+        stated="second bending mode",
+        unit="fraction",
+        wording="second bending mode"),
+    _s(
+        key="apical_order",
+        where="Sec. III b",
+        quote="the imaginary part of the wavenumber [of wave 1] at apical positions is much more "
+              "negative than for wave 2",
+        stated="much more negative",
+        unit="ratio",
+        wording="much more negative"),
+    _s(
+        key="zeta",
+        where="Sec. III b",
+        quote="if the effective damping ratio were greater than about 0.14 … wave 1 had a less "
+              "negative imaginary part than wave 2 at apical locations",
+        stated="about 0.14",
+        unit="",
+        wording="about",
+        number="0.14"),
+    _s(
+        key="lambda_min",
+        where="Sec. III b",
+        quote="The minimum wavelength of the slow wave is about 2.2 mm",
+        stated="about 2.2 mm",
+        unit="mm",
+        wording="about",
+        number="2.2"),
+    _s(
+        key="re_k_peak",
+        where="Sec. III b",
+        quote="the peak real wavenumber is about 2.9 mm⁻¹",
+        stated="about 2.9 mm⁻¹",
+        unit="1/mm",
+        wording="about",
+        number="2.9"),
+    _s(
+        key="per_wavelength",
+        where="Sec. III b",
+        quote="there are at least 32 elements per wavelength",
+        stated="at least 32",
+        unit="elements",
+        wording="at least",
+        number="32"),
+    _s(
+        key="nx256_place",
+        where="Sec. III b",
+        quote="256 longitudinal elements … gives results that are very similar to those shown here",
+        stated="very similar",
+        unit="mm",
+        wording="very similar (place)"),
+    _s(
+        key="nx256_level",
+        where="Sec. III b",
+        quote="256 longitudinal elements … gives results that are very similar to those shown here",
+        stated="very similar",
+        unit="dB",
+        wording="very similar (level)"),
+    _s(
+        key="wkb_22",
+        where="Sec. III b, Fig. 3",
+        quote="The results of the full finite element model are thus in reasonable agreement with "
+              "those predicted using only the slow wave up to about x=22 mm",
+        stated="about 22 mm",
+        unit="mm",
+        wording="about",
+        number="22"),
+    _s(
+        key="falls_less",
+        where="Sec. III b, Fig. 3",
+        quote="The less rapid fall off in the results of the full finite element model just apical "
+              "of the peak, compared those using the WKB method",
+        stated="less rapid fall-off",
+        unit="dB",
+        wording="less rapid fall-off"),
+    _s(
+        key="completeness",
+        where="Sec. IV, Eq. (33)",
+        quote="[the waves' contributions make up] the overall modal BM velocity",
+        stated="exact",
+        unit="relative",
+        wording="round-off"),
+    _s(
+        key="wave1_wkb",
+        where="Sec. IV, Fig. 7",
+        quote="The WKB result for wave 1 is seen to be in reasonable agreement with the calculated "
+              "contribution of this wave",
+        stated="reasonable agreement",
+        unit="dB",
+        wording="reasonable agreement"),
+    _s(
+        key="peak_22",
+        where="Sec. IV, Fig. 7",
+        quote="beyond the peak response at this frequency, at about 22 mm along the cochlea, where "
+              "the contribution of wave 2 begins to dominate",
+        stated="about 22 mm",
+        unit="mm",
+        wording="about",
+        number="22"),
+    _s(
+        key="backward_10_20",
+        where="Sec. IV",
+        quote="The amplitude of the backwards travelling slow wave … is only 10 dB to 20 dB below "
+              "that of the forward travelling wave",
+        stated="10 dB to 20 dB",
+        unit="dB",
+        wording="range",
+        number="10",
+        upper="20"),
+    _s(
+        key="backward_phase",
+        where="Sec. IV",
+        quote="its phase, tellingly, is also very similar to that of the forward travelling wave",
+        stated="very similar",
+        unit="slope ratio",
+        wording="very similar (phase)"),
+    _s(
+        key="k_unchanged",
+        where="Sec. IV",
+        quote="the wavenumber distributions calculated from the eigenvalues of the transfer matrix "
+              "for c(n) and d(n) are not significantly different",
+        stated="not significantly different",
+        unit="relative",
+        wording="not significantly different"),
+    _s(
+        key="iteration",
+        where="Sec. IV",
+        quote="This new transfer matrix must be calculated for each individual mode using an "
+              "iterative procedure",
+        stated="converges (implied)",
+        unit="converged",
+        wording="converges"),
+    _s(
+        key="forward_hardly",
+        where="Sec. IV",
+        quote="The changes to these new eigenvectors hardly affect the estimated amplitudes of the "
+              "forward going waves",
+        stated="hardly affected",
+        unit="dB",
+        wording="hardly affect"),
+    _s(
+        key="backward_100",
+        where="Sec. IV",
+        quote="so that its amplitude [is] now about 100 dB less than that of the forward going "
+              "waves",
+        stated="about 100 dB",
+        unit="dB",
+        wording="about",
+        number="100"),
 ]}
 _MASS_1D = (0.03 + _ADDED[0], 0.03 + _ADDED[1])
 SENTENCES["mass_1d"] = Sentence(**{**SENTENCES["mass_1d"].__dict__, "accept": _MASS_1D})
@@ -318,13 +505,16 @@ class Claim:
 CLAIMS: dict[str, Claim] = {}
 
 
-def claim(sentence: str, meaning: str, chapter: str, **expect: str):
+def claim(*, sentence: str, meaning: str, chapter: str, expect: dict[str, str]):
     """Declare the claims of a compute function ``f(study, reading) -> float``.
 
-    ``expect`` maps each claim's key to its expected status; the key's suffix names its
-    reading: ``key`` alone is Table 1 read literally, ``key@figures`` the FE figures'
-    reading (:data:`~cochlea.readings.FIGURES`), ``key@fig2`` Fig. 2's
-    (:data:`~cochlea.readings.FIG2`), ``key@1ch-added`` etc. any other.
+    ``sentence``: the key of the paper's :class:`Sentence` in :data:`SENTENCES`;
+    ``meaning``: the quantity the claims take it to state; ``chapter``: where they are
+    checked and explained. ``expect`` maps each claim's key to its expected status; the
+    key's suffix names its reading: ``key`` alone is Table 1 read literally,
+    ``key@figures`` the FE figures' reading (:data:`~cochlea.readings.FIGURES`),
+    ``key@fig2`` Fig. 2's (:data:`~cochlea.readings.FIG2`), ``key@1ch-added`` etc. any
+    other.
     """
     def register(f):
         for key, status in expect.items():
@@ -352,26 +542,32 @@ def _x_fine(study: Study) -> np.ndarray:
     return np.linspace(0.0, study.model(("analytic", LITERAL)).length, 3501)
 
 
-@claim("h", "h = π²WH/(8B) from Table 1's W, H, B", "wavenumbers", h="reproduced")
+@claim(sentence="h", chapter="wavenumbers",
+       meaning="h = π²WH/(8B) from Table 1's W, H, B",
+       expect={"h": "reproduced"})
 def _h(study, reading):
     return study.model(("analytic", reading)).effective_height / MM
 
 
-@claim("added_mass", "the k → 0 limit of Eq. (8)", "wavenumbers", added_mass="reproduced")
+@claim(sentence="added_mass", chapter="wavenumbers",
+       meaning="the k → 0 limit of Eq. (8)",
+       expect={"added_mass": "reproduced"})
 def _added_mass(study, reading):
     return study.model(("analytic", reading)).added_mass
 
 
-@claim("mass_1d", "0.03 kg/m² + the k → 0 limit of Eq. (8)", "wavenumbers",
-       mass_1d="reproduced")
+@claim(sentence="mass_1d", chapter="wavenumbers",
+       meaning="0.03 kg/m² + the k → 0 limit of Eq. (8)",
+       expect={"mass_1d": "reproduced"})
 def _mass_1d(study, reading):
     m = study.model(("analytic", reading))
     return m.bm_mass + m.added_mass
 
 
-@claim("similar_20", "the place up to which wave 1 (Eq. 9, followed continuously) is within "
-       "10% of the 1D root (Eq. 7)", "wavenumbers", similar_20="not reproduced",
-       **{"similar_20@fig2": "reading"})
+@claim(sentence="similar_20", chapter="wavenumbers",
+       meaning="the place up to which wave 1 (Eq. 9, followed continuously) is within 10% of the "
+               "1D root (Eq. 7)",
+       expect={"similar_20": "not reproduced", "similar_20@fig2": "reading"})
 def _similar_to_1d_until(study, reading):
     x = _x_fine(study)
     k3 = study.analytic_roots(reading, x)[:, 0]
@@ -387,56 +583,65 @@ def _apical_wave1(study, reading, order):
     return k[0]
 
 
-@claim("order_1", "wave 1's Im k at the apex, roots followed continuously", "wavenumbers",
-       order_1_continuous="not reproduced", **{"order_1_continuous@fig2": "not reproduced"})
+@claim(sentence="order_1", chapter="wavenumbers",
+       meaning="wave 1's Im k at the apex, roots followed continuously",
+       expect={"order_1_continuous": "not reproduced", "order_1_continuous@fig2": "not reproduced"})
 def _order_continuous(study, reading):
     return float(_apical_wave1(study, reading, "continuous").imag * MM)
 
 
-@claim("order_1", "wave 1's Im k at the apex, roots labelled by attenuation (wave 1 = the "
-       "least attenuated at each x)", "wavenumbers", order_1_attenuation="reproduced",
-       **{"order_1_attenuation@fig2": "reading"})
+@claim(sentence="order_1", chapter="wavenumbers",
+       meaning="wave 1's Im k at the apex, roots labelled by attenuation (wave 1 = the least "
+               "attenuated at each x)",
+       expect={"order_1_attenuation": "reproduced", "order_1_attenuation@fig2": "reading"})
 def _order_attenuation(study, reading):
     return float(_apical_wave1(study, reading, "attenuation").imag * MM)
 
 
-@claim("decay_1mm", "1/|Im k| of wave 1 at the apex, roots labelled by attenuation",
-       "wavenumbers", decay_1mm="not reproduced", **{"decay_1mm@fig2": "not reproduced"})
+@claim(sentence="decay_1mm", chapter="wavenumbers",
+       meaning="1/|Im k| of wave 1 at the apex, roots labelled by attenuation",
+       expect={"decay_1mm": "not reproduced", "decay_1mm@fig2": "not reproduced"})
 def _decay_length(study, reading):
     return float(-1 / _apical_wave1(study, reading, "attenuation").imag / MM)
 
 
-@claim("high_freq", "wave 1's apical Im k (labelled by attenuation) over Eq. (7)'s limit "
-       "Z_BM → iωm₀ with the 1D mass 0.3 kg/m²", "wavenumbers",
-       high_freq="reproduced", **{"high_freq@fig2": "reading"})
+@claim(sentence="high_freq", chapter="wavenumbers",
+       meaning="wave 1's apical Im k (labelled by attenuation) over Eq. (7)'s limit Z_BM → iωm₀ "
+               "with the 1D mass 0.3 kg/m²",
+       expect={"high_freq": "reproduced", "high_freq@fig2": "reading"})
 def _high_freq(study, reading):
     limit = wavenumber_high_frequency(study.model(("one_d", LITERAL)))
     return float(_apical_wave1(study, reading, "attenuation").imag / limit.imag)
 
 
-@claim("wave2_base", "1/|Im k| of wave 2 at the base", "wavenumbers",
-       wave2_base="reproduced")
+@claim(sentence="wave2_base", chapter="wavenumbers",
+       meaning="1/|Im k| of wave 2 at the base",
+       expect={"wave2_base": "reproduced"})
 def _wave2_base(study, reading):
     return float(-1 / study.analytic_roots(reading, np.array([0.0]))[0, 1].imag / MM)
 
 
 # ---- Sec. III a --------------------------------------------------------------------------
-@claim("fe_added_mass", "the grid's added mass over Sec. II's (Eq. 8)", "full_fe",
-       fe_added_mass_eq8="not reproduced")
+@claim(sentence="fe_added_mass", chapter="full_fe",
+       meaning="the grid's added mass over Sec. II's (Eq. 8)",
+       expect={"fe_added_mass_eq8": "not reproduced"})
 def _fe_added_vs_eq8(study, reading):
     return q.added_mass_grid(study, reading.chambers) / q.added_mass_eq8(reading.chambers)
 
 
-@claim("fe_added_mass", "the grid's added mass over the exact 3D potential-flow value "
-       "(the analytic model taken as exact, not Eq. 8)", "full_fe",
-       fe_added_mass_exact="reproduced")
+@claim(sentence="fe_added_mass", chapter="full_fe",
+       meaning="the grid's added mass over the exact 3D potential-flow value (the analytic model "
+               "taken as exact, not Eq. 8)",
+       expect={"fe_added_mass_exact": "reproduced"})
 def _fe_added_vs_exact(study, reading):
     return q.added_mass_grid(study, reading.chambers) / q.added_mass_exact_3d(reading.chambers)
 
 
-@claim("peak_22", "the place of the FE response peak", "full_fe",
-       peak="not reproduced", **{"peak@figures": "not reproduced",
-                                 "peak@1ch-added": "not reproduced"})
+@claim(sentence="peak_22", chapter="full_fe",
+       meaning="the place of the FE response peak",
+       expect={"peak": "not reproduced",
+               "peak@figures": "not reproduced",
+               "peak@1ch-added": "not reproduced"})
 def _peak(study, reading):
     return q.peak_place(study, reading)
 
@@ -453,31 +658,38 @@ def _on_half_mesh(study, reading, quantity):
         return quantity(study, reading, half)
 
 
-@claim("nx256_place", "|peak place on 256 segments − on 512|", "full_fe",
-       nx256_place="reproduced", **{"nx256_place@figures": "reading"})
+@claim(sentence="nx256_place", chapter="full_fe",
+       meaning="|peak place on 256 segments − on 512|",
+       expect={"nx256_place": "reproduced", "nx256_place@figures": "reading"})
 def _nx256_place(study, reading):
     return abs(q.peak_place(study, reading) - _on_half_mesh(study, reading, q.peak_place))
 
 
-@claim("nx256_level", "|peak level on 256 segments − on 512|", "full_fe",
-       nx256_level="reproduced", **{"nx256_level@figures": "reading"})
+@claim(sentence="nx256_level", chapter="full_fe",
+       meaning="|peak level on 256 segments − on 512|",
+       expect={"nx256_level": "reproduced", "nx256_level@figures": "reading"})
 def _nx256_level(study, reading):
     return abs(q.peak_level(study, reading) - _on_half_mesh(study, reading, q.peak_level))
 
 
 # ---- Sec. III b --------------------------------------------------------------------------
-@claim("n_waves", "eigenvalues of T(n)", "wfe", n_waves="reproduced")
+@claim(sentence="n_waves", chapter="wfe",
+       meaning="eigenvalues of T(n)",
+       expect={"n_waves": "reproduced"})
 def _n_waves(study, reading):
     return float(study.waves(reading).n_waves)
 
 
-@claim("n_forward", "forward waves (|λ| < 1)", "wfe", n_forward="reproduced")
+@claim(sentence="n_forward", chapter="wfe",
+       meaning="forward waves (|λ| < 1)",
+       expect={"n_forward": "reproduced"})
 def _n_forward(study, reading):
     return float(study.waves(reading).k.shape[1])
 
 
-@claim("only_wave1", "forward waves with |Im k| < 1 mm⁻¹ at the base", "wfe",
-       only_wave1="reproduced", **{"only_wave1@figures": "reading"})
+@claim(sentence="only_wave1", chapter="wfe",
+       meaning="forward waves with |Im k| < 1 mm⁻¹ at the base",
+       expect={"only_wave1": "reproduced", "only_wave1@figures": "reading"})
 def _count_small_imk_at_base(study, reading):
     k = study.waves(reading).k[0]
     return float(np.sum(np.abs(k.imag) < 1.0 / MM))
@@ -489,15 +701,17 @@ def _real_pressure(w, j, x=20 * MM):
     return (p * np.exp(-1j * np.angle(p[np.abs(p).argmax()]))).real
 
 
-@claim("wave1_phase", "least over largest real pressure of wave 1 at 20 mm (Fig. 6)", "wfe",
-       wave1_phase="not reproduced", **{"wave1_phase@figures": "reading"})
+@claim(sentence="wave1_phase", chapter="wfe",
+       meaning="least over largest real pressure of wave 1 at 20 mm (Fig. 6)",
+       expect={"wave1_phase": "not reproduced", "wave1_phase@figures": "reading"})
 def _wave1_in_phase(study, reading):
     p = _real_pressure(study.waves(reading), 0)
     return float(p.min() / np.abs(p).max())
 
 
-@claim("waves234", "how many of waves 2-4 have pressure of both signs in the chamber at "
-       "20 mm (Fig. 6)", "wfe", waves234="reproduced", **{"waves234@figures": "reading"})
+@claim(sentence="waves234", chapter="wfe",
+       meaning="how many of waves 2-4 have pressure of both signs in the chamber at 20 mm (Fig. 6)",
+       expect={"waves234": "reproduced", "waves234@figures": "reading"})
 def _fluid_sign_changes(study, reading):
     w = study.waves(reading)
     count = 0
@@ -507,8 +721,9 @@ def _fluid_sign_changes(study, reading):
     return float(count)
 
 
-@claim("wave5", "share of sin(2πy/B) in wave 5's radial shape where its Re k is largest",
-       "wfe", wave5="reproduced", **{"wave5@figures": "reading"})
+@claim(sentence="wave5", chapter="wfe",
+       meaning="share of sin(2πy/B) in wave 5's radial shape where its Re k is largest",
+       expect={"wave5": "reproduced", "wave5@figures": "reading"})
 def _wave5_bending(study, reading):
     w = study.waves(reading)
     col = wfe.select_waves(w)[4]
@@ -516,55 +731,66 @@ def _wave5_bending(study, reading):
     return float(frac[int(np.argmax(w.k[:, col].real))])
 
 
-@claim("apical_order", "Im k₁ / Im k₂ in the last segment", "wfe",
-       apical_order="reproduced", **{"apical_order@figures": "reading"})
+@claim(sentence="apical_order", chapter="wfe",
+       meaning="Im k₁ / Im k₂ in the last segment",
+       expect={"apical_order": "reproduced", "apical_order@figures": "reading"})
 def _apical_ratio(study, reading):
     k = study.waves(reading).k[-1]
     return float(k[0].imag / k[1].imag)
 
 
-@claim("zeta", "the damping ratio at which the WFE slow wave and wave 2 merge, so that the "
-       "tracked wave 1's apical Im k crosses wave 2's", "wfe", zeta="not reproduced",
-       **{"zeta@figures": "not reproduced", "zeta@1ch-added": "reading"})
+@claim(sentence="zeta", chapter="wfe",
+       meaning="the damping ratio at which the WFE slow wave and wave 2 merge, so that the tracked "
+               "wave 1's apical Im k crosses wave 2's",
+       expect={"zeta": "not reproduced",
+               "zeta@figures": "not reproduced",
+               "zeta@1ch-added": "reading"})
 def _damping_threshold(study, reading):
     return q.damping_threshold(study, reading)
 
 
-@claim("re_k_peak", "the tracked slow wave's largest Re k", "wfe",
-       re_k_peak="not reproduced", **{"re_k_peak@figures": "not reproduced"})
+@claim(sentence="re_k_peak", chapter="wfe",
+       meaning="the tracked slow wave's largest Re k",
+       expect={"re_k_peak": "not reproduced", "re_k_peak@figures": "not reproduced"})
 def _peak_re_k1(study, reading):
     return q.largest_re_k(study, reading)
 
 
-@claim("lambda_min", "2π / (the slow wave's largest Re k)", "wfe",
-       lambda_min="not reproduced", **{"lambda_min@figures": "not reproduced"})
+@claim(sentence="lambda_min", chapter="wfe",
+       meaning="2π / (the slow wave's largest Re k)",
+       expect={"lambda_min": "not reproduced", "lambda_min@figures": "not reproduced"})
 def _min_wavelength(study, reading):
     return float(2 * np.pi / q.largest_re_k(study, reading))
 
 
-@claim("per_wavelength", "segments per slow-wave wavelength where it is shortest", "wfe",
-       per_wavelength="not reproduced", **{"per_wavelength@figures": "not reproduced"})
+@claim(sentence="per_wavelength", chapter="wfe",
+       meaning="segments per slow-wave wavelength where it is shortest",
+       expect={"per_wavelength": "not reproduced", "per_wavelength@figures": "not reproduced"})
 def _elements_per_wavelength(study, reading):
     return q.elements_per_wavelength(study, reading)
 
 
-@claim("wkb_22", "where the WKB slow wave departs from the FE by 6 dB ('reasonable "
-       "agreement')", "wfe", wkb_22="not reproduced",
-       **{"wkb_22@figures": "not reproduced", "wkb_22@1ch-added": "reading"})
+@claim(sentence="wkb_22", chapter="wfe",
+       meaning="where the WKB slow wave departs from the FE by 6 dB ('reasonable agreement')",
+       expect={"wkb_22": "not reproduced",
+               "wkb_22@figures": "not reproduced",
+               "wkb_22@1ch-added": "reading"})
 def _wkb_agreement(study, reading):
     return q.wkb_departure(study, reading, 6.0)
 
 
-@claim("wkb_22", "where the WKB slow wave, scaled to the FE at 1 mm, departs from it by 6 dB",
-       "wfe", wkb_22_normalised="not reproduced",
-       **{"wkb_22_normalised@figures": "not reproduced",
-          "wkb_22_normalised@1ch-added": "reading"})
+@claim(sentence="wkb_22", chapter="wfe",
+       meaning="where the WKB slow wave, scaled to the FE at 1 mm, departs from it by 6 dB",
+       expect={"wkb_22_normalised": "not reproduced",
+               "wkb_22_normalised@figures": "not reproduced",
+               "wkb_22_normalised@1ch-added": "reading"})
 def _wkb_agreement_normalised(study, reading):
     return q.wkb_departure(study, reading, 6.0, normalised=True)
 
 
-@claim("falls_less", "WKB fall minus FE fall over the first 1 mm apical of the FE peak", "wfe",
-       falls_less="reproduced", **{"falls_less@figures": "reading"})
+@claim(sentence="falls_less", chapter="wfe",
+       meaning="WKB fall minus FE fall over the first 1 mm apical of the FE peak",
+       expect={"falls_less": "reproduced", "falls_less@figures": "reading"})
 def _fe_falls_less(study, reading):
     r = study.fe(reading)
     v = study.wkb(reading)
@@ -577,8 +803,9 @@ def _fe_falls_less(study, reading):
 
 
 # ---- Sec. IV -----------------------------------------------------------------------------
-@claim("completeness", "max |Σ of all 90 contributions − FE| / max |FE|", "decomposition",
-       completeness="reproduced", **{"completeness@figures": "reading"})
+@claim(sentence="completeness", chapter="decomposition",
+       meaning="max |Σ of all 90 contributions − FE| / max |FE|",
+       expect={"completeness": "reproduced", "completeness@figures": "reading"})
 def _completeness(study, reading):
     return study.decomposition(reading).residual()
 
@@ -588,8 +815,9 @@ def _window(study, reading):
     return 5 * MM, q.peak_place(study, reading) * MM
 
 
-@claim("wave1_wkb", "largest |level of wave 1's contribution − WKB| from 5 mm to the FE peak",
-       "decomposition", wave1_wkb="reproduced", **{"wave1_wkb@figures": "reading"})
+@claim(sentence="wave1_wkb", chapter="decomposition",
+       meaning="largest |level of wave 1's contribution − WKB| from 5 mm to the FE peak",
+       expect={"wave1_wkb": "reproduced", "wave1_wkb@figures": "reading"})
 def _wave1_vs_wkb(study, reading):
     d = study.decomposition(reading)
     x0, x1 = _window(study, reading)
@@ -598,23 +826,27 @@ def _wave1_vs_wkb(study, reading):
     return float(np.max(np.abs(20 * np.log10(np.abs(d.forward[sel, 0]) / np.abs(v[sel])))))
 
 
-@claim("peak_22", "where wave 2's contribution first exceeds wave 1's", "decomposition",
-       wave2_takeover="not reproduced",
-       **{"wave2_takeover@figures": "not reproduced", "wave2_takeover@1ch-added": "reading"})
+@claim(sentence="peak_22", chapter="decomposition",
+       meaning="where wave 2's contribution first exceeds wave 1's",
+       expect={"wave2_takeover": "not reproduced",
+               "wave2_takeover@figures": "not reproduced",
+               "wave2_takeover@1ch-added": "reading"})
 def _wave2_takes_over(study, reading):
     return q.wave2_takeover(study, reading)
 
 
-@claim("backward_10_20", "median level of the forward over the backward slow wave, 5 mm to "
-       "the peak (plain WFE eigenvectors)", "decomposition",
-       backward_level="reproduced", **{"backward_level@figures": "reading"})
+@claim(sentence="backward_10_20", chapter="decomposition",
+       meaning="median level of the forward over the backward slow wave, 5 mm to the peak (plain "
+               "WFE eigenvectors)",
+       expect={"backward_level": "reproduced", "backward_level@figures": "reading"})
 def _backward_level(study, reading):
     return q.backward_level(study, reading)
 
 
-@claim("backward_phase", "median ratio of the backward to the forward slow wave's phase "
-       "slope along x, 5 mm to the peak", "decomposition",
-       backward_phase="reproduced", **{"backward_phase@figures": "reading"})
+@claim(sentence="backward_phase", chapter="decomposition",
+       meaning="median ratio of the backward to the forward slow wave's phase slope along x, 5 mm "
+               "to the peak",
+       expect={"backward_phase": "reproduced", "backward_phase@figures": "reading"})
 def _backward_phase(study, reading):
     d = study.decomposition(reading)
     x0, x1 = _window(study, reading)
@@ -631,30 +863,34 @@ def _k_change(study, reading, iterate, cols):
     return float(np.max(np.abs(norm.k[:, cols] - w.k[:, cols]) / np.abs(w.k[:, cols])))
 
 
-@claim("k_unchanged", "largest relative change of waves 1-5's k, normalised with the plain "
-       "WFE wavenumbers (one step)", "decomposition",
-       k_unchanged="not reproduced", **{"k_unchanged@figures": "not reproduced"})
+@claim(sentence="k_unchanged", chapter="decomposition",
+       meaning="largest relative change of waves 1-5's k, normalised with the plain WFE "
+               "wavenumbers (one step)",
+       expect={"k_unchanged": "not reproduced", "k_unchanged@figures": "not reproduced"})
 def _k_unchanged_one_step(study, reading):
     return _k_change(study, reading, False, slice(0, 5))
 
 
-@claim("k_unchanged", "largest relative change of waves 2-5's k, iterated to convergence "
-       "(the slow wave's iteration does not converge: next claim)", "decomposition",
-       k_unchanged_iterated="reproduced", **{"k_unchanged_iterated@figures": "reading"})
+@claim(sentence="k_unchanged", chapter="decomposition",
+       meaning="largest relative change of waves 2-5's k, iterated to convergence (the slow wave's "
+               "iteration does not converge: next claim)",
+       expect={"k_unchanged_iterated": "reproduced", "k_unchanged_iterated@figures": "reading"})
 def _k_unchanged_iterated(study, reading):
     return _k_change(study, reading, True, slice(1, 5))
 
 
-@claim("iteration", "whether the slow wave's iteration converges", "decomposition",
-       iteration="not reproduced", **{"iteration@figures": "not reproduced"})
+@claim(sentence="iteration", chapter="decomposition",
+       meaning="whether the slow wave's iteration converges",
+       expect={"iteration": "not reproduced", "iteration@figures": "not reproduced"})
 def _slow_wave_iteration(study, reading):
     _, norm = study.decomposition_wkb(reading, iterate=True)
     return float(norm.converged[0])
 
 
-@claim("forward_hardly", "largest change of the forward slow wave's level, 5 mm to the peak, "
-       "WKB-normalised (one step) against plain", "decomposition",
-       forward_hardly="reproduced", **{"forward_hardly@figures": "not reproduced"})
+@claim(sentence="forward_hardly", chapter="decomposition",
+       meaning="largest change of the forward slow wave's level, 5 mm to the peak, WKB-normalised "
+               "(one step) against plain",
+       expect={"forward_hardly": "reproduced", "forward_hardly@figures": "not reproduced"})
 def _forward_unchanged_wkb(study, reading):
     d, _ = study.decomposition_wkb(reading)
     plain = study.decomposition(reading)
@@ -664,9 +900,11 @@ def _forward_unchanged_wkb(study, reading):
                                              / np.abs(plain.forward[sel, 0])))))
 
 
-@claim("backward_100", "median level of the forward over the backward slow wave, 5 mm to "
-       "the peak, WKB-normalised eigenvectors (one step)", "decomposition",
-       backward_level_wkb="not reproduced", **{"backward_level_wkb@figures": "not reproduced"})
+@claim(sentence="backward_100", chapter="decomposition",
+       meaning="median level of the forward over the backward slow wave, 5 mm to the peak, "
+               "WKB-normalised eigenvectors (one step)",
+       expect={"backward_level_wkb": "not reproduced",
+               "backward_level_wkb@figures": "not reproduced"})
 def _backward_level_wkb(study, reading):
     return study.decomposition_wkb(reading)[0].backward_level(_window(study, reading))
 

@@ -186,10 +186,9 @@ class ReadingsMatrix:
 
     Attributes
     ----------
-    rows : tuple of (label, unit, paper, sentence)
-        What each row is, its unit, the paper's value as the paper states it, and the key
-        of the paper's sentence in :data:`cochlea.claims.SENTENCES` (``None`` if the paper
-        states no value).
+    rows : tuple of (label, unit, sentence)
+        What each row is, its unit, and the key of the paper's sentence in
+        :data:`cochlea.claims.SENTENCES` (``None`` if the paper states no value).
     readings : tuple of Reading
     values : ndarray (n_rows, n_readings)
         ``nan`` where a quantity does not exist under a reading (e.g. the WKB never within
@@ -225,26 +224,28 @@ class ReadingsMatrix:
         j = int(np.argmin(dist))
         return self.readings[j], float(vals[j]), float(dist[j])
 
-    def to_markdown(self, intervals: dict | None = None) -> str:
+    def to_markdown(self, sentences: dict | None = None) -> str:
         """A Markdown table: one row per quantity, one column per reading, then the paper's.
 
-        ``intervals``: sentence key -> accepted interval; entries inside their row's
-        interval are set in bold, and a last column names the readings inside it, or the
-        closest reading and how far outside it lies.
+        ``sentences``: :data:`cochlea.claims.SENTENCES` (anything with ``stated`` and
+        ``accept`` per key); with it, a column gives the paper's value as stated, entries
+        inside their row's interval are set in bold, and a last column names the readings
+        inside it, or the closest reading and how far outside it lies.
         """
-        head = ["quantity"] + [r.short for r in self.readings] + ["paper"]
-        if intervals:
-            head.append("closest")
+        head = ["quantity"] + [r.short for r in self.readings]
+        if sentences:
+            head += ["paper", "closest"]
         out = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-        for (label, unit, paper, sentence), vals in zip(self.rows, self.values, strict=True):
-            acc = intervals.get(sentence) if intervals and sentence else None
+        for (label, unit, key), vals in zip(self.rows, self.values, strict=True):
+            sentence = sentences.get(key) if sentences and key else None
+            acc = sentence.accept if sentence is not None else None
             cells = [f"{label} ({unit})" if unit else label]
             for v in vals:
                 text = "never within" if np.isnan(v) else f"{v:.3g}"
                 inside = acc is not None and not np.isnan(v) and acc[0] <= v <= acc[1]
                 cells.append(f"**{text}**" if inside else text)
-            cells.append(paper)
-            if intervals:
+            if sentences:
+                cells.append(sentence.stated if sentence is not None else "—")
                 if acc is None:
                     cells.append("")
                 else:
@@ -258,34 +259,29 @@ class ReadingsMatrix:
 
 
 def _rows():
-    """(label, unit, the paper's words, the paper's sentence key or None, compute)."""
+    """(label, unit, the key of the paper's sentence or None, compute)."""
     return [
-        ("peak place", "mm", "about 22 mm", "peak_22", peak_place),
-        ("peak level", "dB", "—", None, peak_level),
-        ("WKB departs from FE by 3 dB", "mm", "about 22 mm", "wkb_22",
-         lambda s, r: wkb_departure(s, r, 3.0)),
-        ("WKB departs from FE by 6 dB", "mm", "about 22 mm", "wkb_22",
-         lambda s, r: wkb_departure(s, r, 6.0)),
-        ("WKB departs by 3 dB, normalised at 1 mm", "mm", "about 22 mm", "wkb_22",
+        ("peak place", "mm", "peak_22", peak_place),
+        ("peak level", "dB", None, peak_level),
+        ("WKB departs from FE by 3 dB", "mm", "wkb_22", lambda s, r: wkb_departure(s, r, 3.0)),
+        ("WKB departs from FE by 6 dB", "mm", "wkb_22", lambda s, r: wkb_departure(s, r, 6.0)),
+        ("WKB departs by 3 dB, normalised at 1 mm", "mm", "wkb_22",
          lambda s, r: wkb_departure(s, r, 3.0, normalised=True)),
-        ("WKB departs by 6 dB, normalised at 1 mm", "mm", "about 22 mm", "wkb_22",
+        ("WKB departs by 6 dB, normalised at 1 mm", "mm", "wkb_22",
          lambda s, r: wkb_departure(s, r, 6.0, normalised=True)),
-        ("wave 2 first exceeds wave 1", "mm", "about 22 mm", "peak_22", wave2_takeover),
-        ("FE level there below the peak", "dB", "—", None, takeover_below_peak),
-        ("damping threshold", "", "about 0.14", "zeta", damping_threshold),
-        ("grid added mass", "kg/m²", "—", None, lambda s, r: added_mass_grid(s, r.chambers)),
-        ("Eq. (8) added mass", "kg/m²", "about 0.27 kg/m²", "added_mass",
-         lambda s, r: added_mass_eq8(r.chambers)),
-        ("exact 3D added mass", "kg/m²", "—", None,
-         lambda s, r: added_mass_exact_3d(r.chambers)),
-        ("slow wave's largest Re k", "1/mm", "about 2.9 mm⁻¹", "re_k_peak", largest_re_k),
-        ("backward slow wave below forward", "dB", "10 dB to 20 dB", "backward_10_20",
-         backward_level),
+        ("wave 2 first exceeds wave 1", "mm", "peak_22", wave2_takeover),
+        ("FE level there below the peak", "dB", None, takeover_below_peak),
+        ("damping threshold", "", "zeta", damping_threshold),
+        ("grid added mass", "kg/m²", None, lambda s, r: added_mass_grid(s, r.chambers)),
+        ("Eq. (8) added mass", "kg/m²", "added_mass", lambda s, r: added_mass_eq8(r.chambers)),
+        ("exact 3D added mass", "kg/m²", None, lambda s, r: added_mass_exact_3d(r.chambers)),
+        ("slow wave's largest Re k", "1/mm", "re_k_peak", largest_re_k),
+        ("backward slow wave below forward", "dB", "backward_10_20", backward_level),
     ]
 
 
 def _column(study, reading) -> list[float]:
-    return [row[4](study, reading) for row in _rows()]
+    return [row[3](study, reading) for row in _rows()]
 
 
 def _remote_column(frequency, mesh, reading) -> list[float]:
@@ -337,7 +333,7 @@ def readings_matrix(study, readings=READINGS, executor=None,
             values[:, j] = _column(study, readings[j])
     for j, fut in futures.items():
         values[:, j] = fut.result()
-    return ReadingsMatrix(tuple(r[:4] for r in rows), readings, values)
+    return ReadingsMatrix(tuple(r[:3] for r in rows), readings, values)
 
 
 # ---- convergence and the WKB's launch ------------------------------------------------------

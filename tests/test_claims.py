@@ -149,7 +149,8 @@ def test_the_registry_checks_the_reading_actually_used(monkeypatch, study):
 
 def test_a_key_is_declared_once():
     with pytest.raises(ValueError, match="declared twice"):
-        claims.claim("h", "again", "wavenumbers", h="reproduced")(lambda s, r: 4.1)
+        claims.claim(sentence="h", meaning="again", chapter="wavenumbers",
+                     expect={"h": "reproduced"})(lambda s, r: 4.1)
 
 
 def test_key_suffix_names_the_reading():

@@ -77,7 +77,7 @@ def test_readings_matrix(matrix):
     # one chamber: exactly half the grid's added mass
     assert m.value("grid added mass", Reading(1, "added")) == pytest.approx(
         m.value("grid added mass", LITERAL) / 2, rel=1e-12)
-    text = m.to_markdown({k: v.accept for k, v in claims.SENTENCES.items()})
+    text = m.to_markdown(claims.SENTENCES)
     assert text.count("\n") == len(m.rows) + 1 and "closest" in text
     with pytest.raises(ValueError, match="label must be one of"):
         m.value("no such row", LITERAL)
