@@ -27,21 +27,25 @@ MODEL = BoxModel(bm_mass=BM_MASS_FE, stiffness_mass=BM_MASS_FE + 0.444)
 FREQUENCY = 1000.0
 
 
-def measure(func, repeat: int = 5) -> dict:
-    """Median and minimum wall time (s) of ``func()`` over ``repeat`` runs, and its peak
-    numpy memory (MiB) in one more run under tracemalloc."""
-    func()  # warm up (imports, caches)
+def measure(func, repeat: int = 5, memory: bool = True, warmup: bool = True) -> dict:
+    """Median and minimum wall time (s) of ``func()`` over ``repeat`` runs, and (``memory``)
+    its peak numpy memory (MiB) in one more run under tracemalloc; ``warmup``: one run
+    first, untimed (imports, caches)."""
+    if warmup:
+        func()
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         func()
         times.append(time.perf_counter() - t0)
-    tracemalloc.start()
-    func()
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
+    peak = float("nan")
+    if memory:
+        tracemalloc.start()
+        func()
+        peak = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
     return {"median_s": statistics.median(times), "min_s": min(times),
-            "peak_mib": peak / 2**20, "repeat": repeat}
+            "peak_mib": peak, "repeat": repeat}
 
 
 def paper_case(repeat: int = 7) -> dict[str, dict]:
@@ -67,21 +71,31 @@ def paper_case(repeat: int = 7) -> dict[str, dict]:
 
 
 def growth(nxs=(256, 512, 1024, 2048, 4096), sections=((4, 4, 4), (8, 8, 8), (16, 16, 16)),
-           section_nx: int = 512, repeat: int = 3, wfe_too: bool = True) -> dict:
-    """FE (and WFE) cost against nx (paper cross-section) and against the cross-section."""
+           section_nx: int = 512, repeat: int = 3, wfe_too: bool = True,
+           wfe_nxs=None) -> dict:
+    """FE (and WFE) cost against nx (paper cross-section) and against the cross-section.
+
+    ``wfe_nxs``: the segment counts the WFE is timed on (one run each, no memory run);
+    default all of ``nxs`` when ``wfe_too``.
+    """
     out = {"nx": [], "section": []}
+    wfe_nxs = (nxs if wfe_too else ()) if wfe_nxs is None else wfe_nxs
     with warnings.catch_warnings():
+        # nx = 256 is coarser than the BM plate's elements are wide: PlateWarning, harmless
+        # for timing (segments.radial_eigenvalue explains why the calibration holds)
         warnings.simplefilter("ignore", segments.PlateWarning)
         for nx in nxs:
             mesh = Mesh(nx=nx)
             row = {"nx": nx, "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m), repeat)}
-            if wfe_too:
-                row["wfe"] = measure(lambda m=mesh: wfe.analyse(MODEL, FREQUENCY, m), 1)
+            if nx in wfe_nxs:
+                row["wfe"] = measure(lambda m=mesh: wfe.analyse(MODEL, FREQUENCY, m), 1,
+                                     memory=False, warmup=False)
             out["nx"].append(row)
         for ny_bm, ny_rest, nz in sections:
             mesh = Mesh(nx=section_nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
             row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
-                   "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m), repeat)}
+                   "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m), repeat,
+                                 warmup=False)}
             out["section"].append(row)
     return out
 

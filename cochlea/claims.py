@@ -18,9 +18,7 @@ states (in either direction), :class:`ClaimError` when the value is not finite, 
 :class:`ClaimError` when the computation used another reading than the claim declares
 (the study records every case it is asked for).
 
-The interval policy (:func:`interval`)
---------------------------------------
-Let ``u`` be the unit of a stated number's last significant digit, counting at least two
+**The interval policy** (:func:`interval`). Let ``u`` be the unit of a stated number's last significant digit, counting at least two
 significant figures (so "22" has ``u = 1``, "0.14" ``u = 0.01``, "0.1" ``u = 0.01``, "100"
 ``u = 10``). Then
 

@@ -47,7 +47,7 @@ from test_notebooks import BOOK, chapter_path, read_notebook, toc_files
 #: Chapters converted in parallel by the lead (each still fails; strict: an unexpected pass
 #: fails too, so the mark is removed as soon as the chapter is clean). The report is here
 #: because it does not pass yet either (its policy examples and two of the paper's numbers).
-BEING_CONVERTED = {"performance"}
+BEING_CONVERTED: set[str] = set()
 
 NUMBER = re.compile(r"(?<![\w.])[-−+]?\d+(?:[.,]\d+)*%?")
 _ROLES = ("glue", "glue:text", "glue:md", "glue:any", "glue:figure", "paper", "cite",
