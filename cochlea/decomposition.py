@@ -11,11 +11,20 @@ to the FE modal BM velocity (the eigenvectors are complete).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .fe import FEResult
+from .parameters import (
+    _freeze,
+    _seal,
+    check_index,
+    check_instance,
+    check_integer,
+    check_real,
+)
 from .wfe import Waves, analyse
 
 __all__ = ["Decomposition", "decompose", "WKBNormalisation", "wkb_normalise", "decompose_wkb"]
@@ -35,6 +44,17 @@ class Decomposition:
         Wave amplitudes on each segment's right face (Eq. 36), for the unit-norm ``phi``.
     total : ndarray (nx,)
         The FE modal BM velocity being decomposed, m/s.
+
+    The arrays are read-only (``ValueError`` on writing); writable arrays given by a caller
+    are copied first. Their shapes must agree.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, decomposition, fe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> dec = decomposition.decompose(fe.solve(BoxModel(bm_mass=0.2), 1000.0, mesh))
+    >>> dec.forward.shape, bool(dec.residual() < 1e-10), dec.total.flags.writeable
+    ((256, 6), True, False)
     """
 
     x: np.ndarray
@@ -44,9 +64,27 @@ class Decomposition:
     a_backward: np.ndarray
     total: np.ndarray
 
+    def __post_init__(self) -> None:
+        _freeze(self, ("x", "forward", "backward", "a_forward", "a_backward", "total"))
+        n = self.x.shape[0] if self.x.ndim == 1 else None
+        m = self.forward.shape[-1] if self.forward.ndim == 2 else None
+        for name, shape in (("x", (n,)), ("total", (n,)), ("forward", (n, m)),
+                            ("backward", (n, m)), ("a_forward", (n, m)), ("a_backward", (n, m))):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} must have shape {shape} (x is (nx,), forward "
+                                 f"(nx, n_waves)), got {getattr(self, name).shape}")
+
     def backward_level(self, window: tuple[float, float], column: int = 0) -> float:
-        """Median level of a forward wave above its backward partner over ``window`` (m), dB."""
+        """Median level of a forward wave above its backward partner over ``window`` (m), dB.
+
+        ``window``: ``(low, high)`` positions, ``low < high``, holding at least one segment
+        centre; ``column``: the wave, ``0 <= column < n_waves``.
+        """
+        window = _window(window)
+        column = check_index("column", column, self.forward.shape[1])
         sel = (self.x > window[0]) & (self.x < window[1])
+        if not sel.any():
+            raise ValueError(f"window must hold at least one segment centre, got {window}")
         ratio = np.abs(self.forward[sel, column]) / np.abs(self.backward[sel, column])
         return float(np.median(20 * np.log10(ratio)))
 
@@ -54,6 +92,15 @@ class Decomposition:
         """``max |sum of all contributions - total| / max |total|`` (completeness)."""
         s = self.forward.sum(axis=1) + self.backward.sum(axis=1)
         return float(np.abs(s - self.total).max() / np.abs(self.total).max())
+
+
+def _window(window) -> tuple[float, float]:
+    if not isinstance(window, tuple | list) or len(window) != 2:
+        raise TypeError(f"window must be a pair (low, high) of positions in m, got {window!r}")
+    low, high = (check_real(f"window[{i}]", v) for i, v in enumerate(window))
+    if not low < high:
+        raise ValueError(f"window must have low < high, got {window!r}")
+    return low, high
 
 
 def _check_same(res: FEResult, waves: Waves) -> None:
@@ -91,6 +138,18 @@ def decompose(res: FEResult, waves: Waves | None = None) -> Decomposition:
     Returns
     -------
     Decomposition
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, decomposition, fe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> dec = decomposition.decompose(fe.solve(BoxModel(bm_mass=0.2), 1000.0, mesh))
+    >>> bool(dec.residual() < 1e-10)               # the waves are complete
+    True
+    >>> decomposition.decompose(None)
+    Traceback (most recent call last):
+    ...
+    TypeError: res must be the FEResult of cochlea.fe.solve, got NoneType
     """
     waves = _waves_of(res, waves)
     _, q_r = res.face_flux()
@@ -98,8 +157,8 @@ def decompose(res: FEResult, waves: Waves | None = None) -> Decomposition:
     # unit contributions: bm_velocity has phi on the left face, lambda^{+-1} phi on the right
     v_f = waves.bm_velocity("forward") * a_f / waves.lam
     v_b = waves.bm_velocity("backward") * a_b * waves.lam
-    return Decomposition(x=res.x, forward=v_f, backward=v_b, a_forward=a_f, a_backward=a_b,
-                         total=res.v_bm)
+    return Decomposition(x=res.x, forward=_seal(v_f), backward=_seal(v_b),
+                         a_forward=_seal(a_f), a_backward=_seal(a_b), total=res.v_bm)
 
 
 @dataclass(frozen=True)
@@ -119,7 +178,30 @@ class WKBNormalisation:
     converged : ndarray (n_face,) of bool
         Whether each wave's iteration converged; a wave that did not keeps the one-step
         values (scaling from the plain WFE wavenumbers).
+
+    The arrays are read-only (``ValueError`` on writing); writable arrays given by a caller
+    are copied first.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, decomposition, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> norm = decomposition.wkb_normalise(wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh))
+    >>> norm.k.shape, bool(norm.converged.any()), norm.k.flags.writeable
+    ((256, 6), False, False)
     """
+
+    def __post_init__(self) -> None:
+        _freeze(self, ("k", "lam", "ratio", "history", "converged"))
+        shape = self.k.shape
+        if self.k.ndim != 2 or self.lam.shape != shape or self.ratio.shape != shape:
+            raise ValueError(f"k, lam and ratio must have one shape (nx, n_waves), got "
+                             f"{self.k.shape}, {self.lam.shape}, {self.ratio.shape}")
+        if self.history.ndim != 2 or self.history.shape[1] != shape[1] \
+                or self.converged.shape != shape[1:]:
+            raise ValueError(f"history must be (n_iter, {shape[1]}) and converged "
+                             f"({shape[1]},), got {self.history.shape}, "
+                             f"{self.converged.shape}")
 
     k: np.ndarray
     lam: np.ndarray
@@ -173,8 +255,34 @@ def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
     the wavenumbers that set ``r`` are replaced by the normalised ones until the largest
     relative change of a wave is below ``tol`` (the paper's iterative procedure); a wave
     whose iteration does not converge in ``max_iter`` steps, or grows (a change above 1),
-    is flagged in ``converged`` and keeps its one-step values.
+    is flagged in ``converged`` and keeps its one-step values. Hitting ``max_iter`` with a
+    wave still changing by more than ``tol`` warns (``RuntimeWarning``, naming the waves).
+
+    Parameters
+    ----------
+    waves : Waves
+        From :func:`cochlea.wfe.analyse`.
+    iterate : bool
+    tol : float
+        ``> 0``, relative.
+    max_iter : int
+        ``>= 1``: the iteration's cap.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, decomposition, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> norm = decomposition.wkb_normalise(waves, iterate=True)
+    >>> norm.history.shape[0] <= 61, norm.converged.shape
+    (True, (6,))
     """
+    check_instance("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
+    if not isinstance(iterate, bool | np.bool_):
+        raise TypeError(f"iterate must be True or False, got {type(iterate).__name__} "
+                        f"{iterate!r}")
+    tol = check_real("tol", tol, 0.0, open_low=True)
+    max_iter = check_integer("max_iter", max_iter, 1)
     mu = waves.lam + 1 / waves.lam
     r0, lam0, k0 = _normalised_step(waves, mu, waves.k)
     m = waves.k.shape[1]
@@ -196,10 +304,17 @@ def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
         active &= ~done
         if not active.any():
             break
+    else:
+        if iterate and active.any():
+            warnings.warn(f"wkb_normalise: waves {np.flatnonzero(active).tolist()} did not "
+                          f"converge to tol={tol} in max_iter={max_iter} iterations; they keep "
+                          "their one-step values (converged=False)", RuntimeWarning,
+                          stacklevel=2)
     keep = ~converged[None, :] if iterate else np.zeros((1, m), dtype=bool)
     return WKBNormalisation(
-        k=np.where(keep, k0, k), lam=np.where(keep, lam0, lam), ratio=np.where(keep, r0, r),
-        history=np.array(history), converged=converged if iterate else np.zeros(m, bool))
+        k=_seal(np.where(keep, k0, k)), lam=_seal(np.where(keep, lam0, lam)),
+        ratio=_seal(np.where(keep, r0, r)), history=_seal(np.array(history)),
+        converged=_seal(converged if iterate else np.zeros(m, bool)))
 
 
 def decompose_wkb(res: FEResult, waves: Waves | None = None,
@@ -211,8 +326,19 @@ def decompose_wkb(res: FEResult, waves: Waves | None = None,
     left face and ``a phi / r`` on the right. Returns ``(Decomposition, WKBNormalisation)``.
     The contributions no longer add up exactly to the FE response (each wave is read in
     its own basis).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, decomposition, fe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> dec, norm = decomposition.decompose_wkb(fe.solve(BoxModel(bm_mass=0.2), 1000.0, mesh))
+    >>> dec.forward.shape == norm.k.shape
+    True
     """
     waves = _waves_of(res, waves)
+    if norm is not None:
+        check_instance("norm", norm, WKBNormalisation,
+                       "the WKBNormalisation of wkb_normalise(waves), or None")
     norm = wkb_normalise(waves) if norm is None else norm
     if norm.k.shape != waves.k.shape:
         raise ValueError("norm must come from wkb_normalise(waves) of the same waves")
@@ -236,6 +362,6 @@ def decompose_wkb(res: FEResult, waves: Waves | None = None,
 
     v_f = unit_velocity(bf) * a_f / norm.lam
     v_b = unit_velocity(bb) * a_b * norm.lam
-    dec = Decomposition(x=res.x, forward=v_f, backward=v_b, a_forward=a_f, a_backward=a_b,
-                        total=res.v_bm)
+    dec = Decomposition(x=res.x, forward=_seal(v_f), backward=_seal(v_b),
+                        a_forward=_seal(a_f), a_backward=_seal(a_b), total=res.v_bm)
     return dec, norm

@@ -16,7 +16,14 @@ import math
 
 import numpy as np
 
-from .parameters import BoxModel, check_frequency, check_positions
+from .parameters import (
+    BoxModel,
+    check_array,
+    check_frequency,
+    check_instance,
+    check_integer,
+    check_positions,
+)
 
 __all__ = [
     "fluid_impedance_1d",
@@ -28,6 +35,18 @@ __all__ = [
     "eq9_residual",
     "added_mass_exact",
 ]
+
+
+def _model(model) -> BoxModel:
+    return check_instance("model", model, BoxModel)
+
+
+def _wavenumbers(k) -> np.ndarray:
+    """``k`` (rad/m) as a finite, non-zero complex array (Eqs. 6, 8 divide by ``k^2``)."""
+    k = check_array("k", k, dtype=complex)
+    if np.any(k == 0):
+        raise ValueError("k must be non-zero (the fluid coupling ~ 1/k^2 is infinite at k = 0)")
+    return k
 
 
 def _forward(k2: np.ndarray) -> np.ndarray:
@@ -42,9 +61,18 @@ def fluid_impedance_1d(model: BoxModel, k, frequency: float) -> np.ndarray:
 
     ``k`` in rad/m, ``frequency`` in Hz. The 2 is ``model.chambers`` (two chambers load the
     BM with the pressure difference); with one chamber ``Z_FC = i w rho / (k^2 h)``.
+    ``k`` must be finite and non-zero.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> z = fluid_impedance_1d(BoxModel(), [1e3, 2e3], 1000.0)
+    >>> bool(np.allclose(z[0] / z[1], 4))          # ~ 1 / k^2, purely reactive
+    True
     """
+    _model(model)
     omega = 2 * math.pi * check_frequency(frequency)
-    k = np.asarray(k, dtype=complex)
+    k = _wavenumbers(k)
     return model.chambers * 1j * omega * model.rho / (k**2 * model.effective_height)
 
 
@@ -52,8 +80,17 @@ def fluid_impedance_3d(model: BoxModel, k, frequency: float) -> np.ndarray:
     """4th-order approximation of the 3D fluid coupling, Pa s/m (Eq. 8).
 
     ``Z_FC = 2 i w rho / (k^2 h) (1 + a k^2) / (1 + b k^2)``; ``k`` in rad/m.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> m = BoxModel()
+    >>> z1, z3 = fluid_impedance_1d(m, 10.0, 1e3), fluid_impedance_3d(m, 10.0, 1e3)
+    >>> bool(abs(z3 / z1 - 1) < 1e-4)              # long waves: Eq. 8 -> Eq. 6
+    True
     """
-    k2 = np.asarray(k, dtype=complex) ** 2
+    _model(model)
+    k2 = _wavenumbers(k) ** 2
     return fluid_impedance_1d(model, k, frequency) * (1 + model.a * k2) / (1 + model.b * k2)
 
 
@@ -74,8 +111,15 @@ def wavenumber_1d(model: BoxModel, x, frequency: float) -> np.ndarray:
     Returns
     -------
     ndarray of complex, shape ``(len(x),)``
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> k = wavenumber_1d(BoxModel(bm_mass=0.3), [0.0, 20e-3], 1000.0)
+    >>> k.shape, bool(np.all(k.imag <= 0))         # forward waves decay
+    ((2,), True)
     """
-    x = check_positions(x, model.length)
+    x = check_positions(x, _model(model).length)
     omega = 2 * math.pi * check_frequency(frequency)
     z_bm = model.bm_impedance(x, frequency)
     return _forward(-model.chambers * 1j * omega * model.rho
@@ -86,7 +130,14 @@ def wavenumber_high_frequency(model: BoxModel) -> complex:
     """Eq. (7) with ``Z_BM -> i w m_0`` (mass-controlled BM): ``k = -i sqrt(2 rho / (h m_0))``.
 
     The apical limit of the 1D slow wave, rad/m; frequency independent.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> round(wavenumber_high_frequency(BoxModel(bm_mass=0.3)).imag * 1e-3, 3)   # 1/mm
+    -1.273
     """
+    _model(model)
     return complex(_forward(-model.chambers * model.rho
                             / (model.effective_height * model.bm_mass)))
 
@@ -97,8 +148,14 @@ def quartic_roots(model: BoxModel, x, frequency: float) -> np.ndarray:
     ``b h Z k^4 + (h Z + 2 a i w rho) k^2 + 2 i w rho = 0``, each 2 being ``model.chambers``.
     Uses the numerically stable form of the quadratic formula (no cancellation between
     ``-B`` and the square root).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> quartic_roots(BoxModel(), [0.0, 10e-3, 20e-3], 1000.0).shape
+    (3, 2)
     """
-    x = check_positions(x, model.length)
+    x = check_positions(x, _model(model).length)
     omega = 2 * math.pi * check_frequency(frequency)
     z = model.bm_impedance(x, frequency)
     h = model.effective_height
@@ -152,11 +209,21 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
     Returns
     -------
     ndarray of complex, shape ``(len(x), 2)``
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> m = BoxModel()
+    >>> k = wavenumbers_3d(m, [0.0, 20e-3], 1000.0, n_track=401)
+    >>> k.shape, bool(abs(k[0, 1] * m.b**0.5 + 1j) < 0.02)   # wave 2 ~ -i / sqrt(b)
+    ((2, 2), True)
     """
-    x = check_positions(x, model.length)
+    x = check_positions(x, _model(model).length)
+    n_track = check_integer("n_track", n_track, 2)
+    check_frequency(frequency)
     if model.b == 0:
         raise ValueError("b must be > 0 for the 3D dispersion (with b = 0 use wavenumber_1d)")
-    grid = np.union1d(np.linspace(0.0, model.length, int(n_track)), x)
+    grid = np.union1d(np.linspace(0.0, model.length, n_track), x)
     roots = quartic_roots(model, grid, frequency)
     # at the base the slow wave is the small root
     if abs(roots[0, 0]) > abs(roots[0, 1]):
@@ -169,13 +236,25 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
 def eq9_residual(model: BoxModel, x, frequency: float, k) -> np.ndarray:
     """Relative residual of Eq. (9) for wavenumbers ``k`` (shape ``(len(x), ...)``).
 
-    The residual is divided by the sum of the magnitudes of the three terms.
+    The residual is divided by the sum of the magnitudes of the three terms. ``k`` must be
+    finite, with ``len(x)`` rows.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> m, x = BoxModel(), [5e-3, 15e-3]
+    >>> bool(eq9_residual(m, x, 1e3, wavenumbers_3d(m, x, 1e3, n_track=401)).max() < 1e-10)
+    True
     """
-    x = check_positions(x, model.length)
+    x = check_positions(x, _model(model).length)
     omega = 2 * math.pi * check_frequency(frequency)
+    k = check_array("k", k, dtype=complex)
+    if k.ndim == 0 or k.shape[0] != len(x):
+        raise ValueError(f"k must have len(x) = {len(x)} rows (one per position), "
+                         f"got shape {k.shape}")
     z = model.bm_impedance(x, frequency)
     h = model.effective_height
-    k2 = np.asarray(k, dtype=complex) ** 2
+    k2 = k ** 2
     z = z.reshape(z.shape + (1,) * (k2.ndim - 1))
     t4 = model.b * h * z * k2**2
     c = model.chambers
@@ -198,11 +277,19 @@ def added_mass_exact(model: BoxModel, n_terms: int = 20000) -> float:
 
     ``I_n = int_0^B sin(pi y/B) cos(n pi y/W) dy``. The ``H/3`` term is the plane mode's
     near field across the height, which 1D coupling (Eq. 6) leaves out; the ``k -> 0`` limit
-    of Eq. (8), ``2 rho (a - b) / h``, is the fitted counterpart.
+    of Eq. (8), ``2 rho (a - b) / h``, is the fitted counterpart. ``n_terms``: terms of the
+    series, an integer >= 1.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> round(added_mass_exact(BoxModel(), n_terms=2000), 3)     # kg/m^2
+    0.472
     """
-    B, W, H = model.bm_width, model.width, model.height
+    n_terms = check_integer("n_terms", n_terms, 1)
+    B, W, H = _model(model).bm_width, model.width, model.height
     a = np.pi / B
-    kn = np.arange(1, int(n_terms) + 1) * np.pi / W
+    kn = np.arange(1, n_terms + 1) * np.pi / W
     with np.errstate(divide="ignore", invalid="ignore"):
         i_n = np.where(np.isclose(kn, a), B / 2 * 0.0, a * (1 + np.cos(kn * B)) / (a**2 - kn**2))
     i0 = 2 * B / np.pi

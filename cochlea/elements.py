@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .parameters import check_array, check_integer, check_real
+
 __all__ = [
     "linear_1d",
     "assemble_1d",
@@ -32,16 +34,34 @@ __all__ = [
 def linear_1d(length: float) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness ``int N' N'^T`` and mass ``int N N^T`` of a 2-node linear element.
 
-    ``length`` in m; returns ``(K, M)``, 2 x 2, in 1/m and m.
+    ``length`` in m, finite and > 0; returns ``(K, M)``, 2 x 2, in 1/m and m.
+
+    Examples
+    --------
+    >>> k, m = linear_1d(2.0)
+    >>> k.tolist(), float(m.sum())                 # int N N^T sums to the length
+    ([[0.5, -0.5], [-0.5, 0.5]], 2.0)
     """
+    length = check_real("length", length, 0.0, open_low=True)
     k = np.array([[1.0, -1.0], [-1.0, 1.0]]) / length
     m = np.array([[2.0, 1.0], [1.0, 2.0]]) * length / 6.0
     return k, m
 
 
 def assemble_1d(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Assemble the linear-element stiffness and mass on a line of ``nodes`` (m), dense."""
-    nodes = np.asarray(nodes, dtype=float)
+    """Assemble the linear-element stiffness and mass on a line of ``nodes`` (m), dense.
+
+    ``nodes``: at least 2 finite, strictly increasing positions.
+
+    Examples
+    --------
+    >>> k, m = assemble_1d([0.0, 1.0, 3.0])
+    >>> k.shape, round(float(m.sum()), 12)
+    ((3, 3), 3.0)
+    """
+    nodes = check_array("nodes", nodes, ndim=1)
+    if len(nodes) < 2 or np.any(np.diff(nodes) <= 0):
+        raise ValueError(f"nodes must be at least 2 strictly increasing positions, got {nodes}")
     n = len(nodes)
     k = np.zeros((n, n))
     m = np.zeros((n, n))
@@ -52,13 +72,25 @@ def assemble_1d(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return k, m
 
 
+def _sides(**sides) -> None:
+    for name, value in sides.items():
+        check_real(name, value, 0.0, open_low=True)
+
+
 def hexahedron(hx: float, hy: float, hz: float) -> tuple[np.ndarray, np.ndarray]:
     """Acoustic stiffness ``H`` and unit-``c`` inertia ``Q c^2`` of a trilinear brick (Eq. 16).
 
     ``H = Kx(x)My(x)Mz + Mx(x)Ky(x)Mz + Mx(x)My(x)Kz`` and ``Q c^2 = Mx(x)My(x)Mz``, where
     ``(x)`` is the Kronecker product; node order x-major (``ix * 4 + iy * 2 + iz``).
-    Element sides in m; ``H`` in m, ``Q c^2`` in m³.
+    Element sides in m (finite, > 0); ``H`` in m, ``Q c^2`` in m³.
+
+    Examples
+    --------
+    >>> h, q = hexahedron(1.0, 2.0, 3.0)
+    >>> h.shape, round(float(q.sum()), 12)         # int 1 dV = volume
+    ((8, 8), 6.0)
     """
+    _sides(hx=hx, hy=hy, hz=hz)
     (kx, mx), (ky, my), (kz, mz) = linear_1d(hx), linear_1d(hy), linear_1d(hz)
     h = (np.kron(np.kron(kx, my), mz) + np.kron(np.kron(mx, ky), mz)
          + np.kron(np.kron(mx, my), kz))
@@ -66,7 +98,14 @@ def hexahedron(hx: float, hy: float, hz: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def hexahedron_quadrature(hx: float, hy: float, hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """The same ``(H, Q c^2)`` as :func:`hexahedron`, by 2 x 2 x 2 Gauss quadrature."""
+    """The same ``(H, Q c^2)`` as :func:`hexahedron`, by 2 x 2 x 2 Gauss quadrature.
+
+    Examples
+    --------
+    >>> bool(np.allclose(hexahedron_quadrature(1.0, 2.0, 3.0)[0], hexahedron(1.0, 2.0, 3.0)[0]))
+    True
+    """
+    _sides(hx=hx, hy=hy, hz=hz)
     g = np.array([-1.0, 1.0]) / np.sqrt(3.0)
     corners = [(i, j, k) for i in (0, 1) for j in (0, 1) for k in (0, 1)]
     h = np.zeros((8, 8))
@@ -125,8 +164,19 @@ def acm_shape(s, t, ax: float, by: float, ds: int = 0, dt: int = 0) -> np.ndarra
 
     ``s = x/ax``, ``t = y/by`` in ``[0, 1]``; element sides ``ax, by`` in m. DOFs per node
     ``(w, dw/dx, dw/dy)``, nodes ``(0,0), (ax,0), (ax,by), (0,by)``. Returns ``(..., 12)``;
-    derivatives ``ds, dt`` are with respect to physical x and y (1/m^(ds+dt)).
+    derivatives ``ds, dt`` are with respect to physical x and y (1/m^(ds+dt)), integers
+    0 ... 3 (the shape functions are cubic in each variable).
+
+    Examples
+    --------
+    >>> n = acm_shape(0.0, 0.0, 1.0, 1.0)           # at node 1: only its w is 1
+    >>> n.shape, float(n[0]), round(float(abs(n[1:]).max()), 12)
+    ((12,), 1.0, 0.0)
     """
+    check_array("s", s)
+    check_array("t", t)
+    _sides(ax=ax, by=by)
+    ds, dt = check_integer("ds", ds, 0, 3), check_integer("dt", dt, 0, 3)
     n = _monomials(s, t, ds, dt) @ _ACM_CINV
     scale = np.tile([1.0, ax, by], 4)  # normalised rotations -> physical rotations
     return n * scale / (ax**ds * by**dt)
@@ -143,8 +193,17 @@ def acm_plate(ax: float, by: float, poisson: float = 0.0) -> tuple[np.ndarray, n
 
     ``K = int [w_xx^2 + w_yy^2 + 2 nu w_xx w_yy + 2 (1 - nu) w_xy^2] dA`` (for ``D = 1``),
     ``M = int N N^T dA`` (for ``m = 1``), by 4 x 4 Gauss quadrature (exact: the shape
-    functions are cubic in each variable). Sides in m.
+    functions are cubic in each variable). Sides in m, finite and > 0; ``poisson`` in
+    ``(-1, 0.5]``.
+
+    Examples
+    --------
+    >>> k, m = acm_plate(1.0, 2.0)
+    >>> k.shape, bool(np.allclose(k, k.T))
+    ((12, 12), True)
     """
+    _sides(ax=ax, by=by)
+    check_real("poisson", poisson, -1.0, 0.5, open_low=True)
     g, w = _gauss(4)
     s, t = np.meshgrid(g, g, indexing="ij")
     wt = np.outer(w, w) * ax * by
@@ -186,6 +245,15 @@ class BMSlice:
     uniform : ndarray (n_dof, n_beam)
         Basis of the motions that do not vary along x (the same ``w, dw/dy`` on both ends,
         ``dw/dx = 0``): the slice moving as a beam across the width.
+
+    Built by :func:`bm_slice`, which validates its arguments (the fields are not checked
+    again here).
+
+    Examples
+    --------
+    >>> sl = bm_slice(0.1e-3, 0.3e-3, 2)
+    >>> isinstance(sl, BMSlice), sl.stiffness.shape == sl.mass.shape
+    (True, True)
     """
 
     stiffness: np.ndarray
@@ -213,8 +281,18 @@ def bm_slice(length: float, bm_width: float, n_elements: int, poisson: float = 0
     poisson : float
         Poisson's ratio of the plate (only the tilt of a slice along x feels it).
     n_radial : int
-        Sample points per element for :attr:`BMSlice.radial`.
+        Sample points per element for :attr:`BMSlice.radial`, >= 1.
+
+    Examples
+    --------
+    >>> sl = bm_slice(0.068e-3, 0.3e-3, 4)
+    >>> sl.coupling.shape, sl.radial_y.shape      # 2 x 5 BM face nodes; 4 x 8 + 1 samples
+    ((22, 10), (33,))
     """
+    _sides(length=length, bm_width=bm_width)
+    n_elements = check_integer("n_elements", n_elements, 1)
+    check_real("poisson", poisson, -1.0, 0.5, open_low=True)
+    n_radial = check_integer("n_radial", n_radial, 1)
     ny = n_elements
     by = bm_width / ny
     ke, me = acm_plate(length, by, poisson)

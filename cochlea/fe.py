@@ -23,7 +23,7 @@ import scipy.sparse as sp
 
 from .elements import assemble_1d
 from .mesh import Mesh
-from .parameters import BoxModel
+from .parameters import BoxModel, _freeze, _seal, check_array, check_instance
 from .segments import Segments, cross_section, plate_modes, resolve, stapes_flux
 
 __all__ = ["FEResult", "solve", "system_matrix", "face_blocks",
@@ -46,6 +46,16 @@ class FEResult:
         Plate DOFs of each slice (displacements m, rotations rad), per m/s.
     segments : Segments
         The segment matrices the model was built from (shared with the WFE).
+
+    The arrays are read-only (``ValueError`` on writing); writable arrays given by a caller
+    are copied first. Their shapes are checked against ``segments.mesh``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe
+    >>> res = fe.solve(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> res.v_bm.shape, res.pressure.shape, res.v_bm.flags.writeable
+    ((256,), (257, 6), False)
     """
 
     x: np.ndarray
@@ -54,13 +64,35 @@ class FEResult:
     w: np.ndarray
     segments: Segments
 
+    def __post_init__(self) -> None:
+        check_instance("segments", self.segments, Segments,
+                       "the Segments of cochlea.segments.segment_stiffness")
+        _freeze(self, ("x", "v_bm", "pressure", "w"))
+        mesh = self.segments.mesh
+        n_plate = self.segments.recovery.shape[1]
+        for name, shape in (("x", (mesh.nx,)), ("v_bm", (mesh.nx,)),
+                            ("pressure", (mesh.nx + 1, mesh.n_face)), ("w", (mesh.nx, n_plate))):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} must have shape {shape} for mesh {mesh}, got "
+                                 f"{getattr(self, name).shape}")
+
     @property
     def frequency(self) -> float:
         """Hz."""
         return self.segments.frequency
 
     def face_flux(self) -> tuple[np.ndarray, np.ndarray]:
-        """Nodal fluxes ``(q_L(n), q_R(n))`` of every segment, Eq. (25) (``q = D~ p``)."""
+        """Nodal fluxes ``(q_L(n), q_R(n))`` of every segment, Eq. (25) (``q = D~ p``).
+
+        Examples
+        --------
+        >>> from cochlea import BoxModel, Mesh, fe
+        >>> res = fe.solve(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1,
+        ...                nz=1))
+        >>> q_l, q_r = res.face_flux()
+        >>> bool(np.allclose(q_r[:-1], -q_l[1:]))   # flux balance at the inner faces
+        True
+        """
         seg = self.segments
         nf = seg.mesh.n_face
         p = np.concatenate([self.pressure[:-1], self.pressure[1:]], axis=1)   # (nx, 2 nf)
@@ -69,13 +101,27 @@ class FEResult:
         return q[:, :nf], q[:, nf:]
 
 
+def _segments(seg) -> Segments:
+    return check_instance("seg", seg, Segments,
+                          "the Segments of cochlea.segments.segment_stiffness")
+
+
 def system_matrix(seg: Segments) -> sp.csc_matrix:
     """The global dynamic stiffness of the joined segments, helicotrema face removed.
 
     The fluid part is ``Kx(x)Myz + Mx(x)(Kyz - k0^2 Myz)`` with the global 1D matrices
     along x (the Kronecker form of joining identical fluid segments); the segments' BM
     blocks are added on their nodes. Complex symmetric, ``nx n_face`` square.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, segments
+    >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0,
+    ...                                  Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> system_matrix(seg).shape
+    (1536, 1536)
     """
+    _segments(seg)
     mesh, model = seg.mesh, seg.model
     nf, nx = mesh.n_face, mesh.nx
     cs = cross_section(model, mesh)
@@ -102,7 +148,16 @@ def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray]:
     ``diag[i] = D~_RR(i-1) + D~_LL(i)`` and ``upper[i] = D~_LR(i)`` (the lower blocks are
     their transposes, the system being complex symmetric). Shapes ``(nx, n_face, n_face)``
     and ``(nx - 1, n_face, n_face)``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, segments
+    >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0,
+    ...                                  Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> [b.shape for b in face_blocks(seg)]
+    [(256, 6, 6), (255, 6, 6)]
     """
+    _segments(seg)
     nf, nx = seg.mesh.n_face, seg.mesh.nx
     f = seg.fluid.astype(complex)
     nb = len(seg.bm_index) // 2
@@ -122,9 +177,23 @@ def block_tridiagonal_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray
 
     ``diag`` (N, m, m), ``upper`` (N-1, m, m) with lower blocks ``upper[i].T``, ``rhs``
     (N, m). Each step solves one ``m x (m + 1)`` system with LAPACK ``gesv`` (partial
-    pivoting within the block).
+    pivoting within the block). Only the shapes are checked (the entries are not scanned).
+
+    Examples
+    --------
+    >>> diag = np.tile(4 * np.eye(2), (3, 1, 1))
+    >>> upper = np.tile(np.eye(2), (2, 1, 1))
+    >>> x = block_tridiagonal_solve(diag, upper, np.ones((3, 2)))
+    >>> bool(np.allclose(4 * x[0] + x[1], 1))
+    True
     """
+    rhs = check_array("rhs", rhs, ndim=2, dtype=complex, finite=False)
     n, m = rhs.shape
+    diag = check_array("diag", diag, (n, m, m), dtype=complex, finite=False)
+    upper = check_array("upper", upper, (n - 1, m, m), dtype=complex, finite=False)
+    if n < 1 or m < 1:
+        raise ValueError(f"rhs must have at least one block row and column, got shape "
+                         f"{rhs.shape}")
     g = np.empty((n - 1, m, m), dtype=complex)
     y = np.empty((n, m), dtype=complex)
     a = diag[0]
@@ -169,6 +238,14 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
         For a first argument that is neither, or arguments the segments already fix.
     ValueError
         For bad input, or if the solution is not finite (a singular system).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe
+    >>> res = fe.solve(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> x_peak, level = fe.peak(res.x, res.v_bm)
+    >>> round(x_peak * 1e3, 1), round(level, 1)   # mm, dB re 1 (a coarse cross-section)
+    (17.3, 19.1)
     """
     segments = resolve(model, frequency, mesh, "fe.solve")
     model, mesh = segments.model, segments.mesh
@@ -185,19 +262,35 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     pressure = np.vstack([p.reshape(nx, nf), np.zeros((1, nf), dtype=complex)])
     w = segments.bm_displacement(pressure[:-1], pressure[1:])
     v = segments.modal_velocity(w)
-    return FEResult(x=segments.x, v_bm=v, pressure=pressure, w=w, segments=segments)
+    return FEResult(x=segments.x, v_bm=_seal(v), pressure=_seal(pressure), w=_seal(w),
+                    segments=segments)
 
 
 def peak(x, v) -> tuple[float, float]:
     """Position (m) and level (dB re 1) of the maximum of ``|v|``, parabolic in dB.
 
     A parabola through the largest sample of ``20 log10 |v|`` and its two neighbours
-    places the peak between grid points (error O(Delta^3) for a smooth peak).
+    places the peak between grid points (error O(Delta^3) for a smooth peak; the grid is
+    taken as locally uniform). ``x``: finite, strictly increasing positions (m); ``v``:
+    finite values at ``x``, not all zero. A peak at an end sample is returned as it is.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 1.0, 11)
+    >>> x_peak, level = peak(x, 10 ** (1 - (x - 0.43) ** 2))
+    >>> round(x_peak, 6), round(level, 6)           # exact for a parabola in dB
+    (0.43, 20.0)
     """
-    x = np.asarray(x, dtype=float)
-    level = 20 * np.log10(np.abs(np.asarray(v)))
+    x = check_array("x", x, ndim=1)
+    v = check_array("v", v, (len(x),), dtype=complex)
+    if len(x) == 0 or not np.any(v):
+        raise ValueError("v must hold at least one non-zero value (its level is in dB)")
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("x must be strictly increasing")
+    with np.errstate(divide="ignore"):
+        level = 20 * np.log10(np.abs(v))
     i = int(np.argmax(level))
-    if i == 0 or i == len(x) - 1:
+    if i == 0 or i == len(x) - 1 or not np.isfinite(level[i - 1] + level[i + 1]):
         return float(x[i]), float(level[i])
     y0, y1, y2 = level[i - 1:i + 2]
     h = x[i + 1] - x[i]
@@ -216,7 +309,16 @@ def power_balance(res: FEResult) -> tuple[float, float]:
     the fluid is lossless, so they are equal. The balance holds for either chamber count
     (each is a consistent model): it checks that the plate's load and the fluid's source
     carry the same factor, not which chamber count is right.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe
+    >>> res = fe.solve(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> p_in, p_diss = fe.power_balance(res)
+    >>> bool(abs(p_in / p_diss - 1) < 1e-8)
+    True
     """
+    check_instance("res", res, FEResult, "the FEResult of cochlea.fe.solve")
     seg = res.segments
     model, mesh = seg.model, seg.mesh
     area = cross_section(model, mesh).face_area

@@ -12,25 +12,13 @@ within-face order matches ``numpy.kron`` of a y-matrix with a z-matrix.
 
 from __future__ import annotations
 
-import operator
 from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import BoxModel
+from .parameters import BoxModel, check_instance, check_integer
 
 __all__ = ["Mesh"]
-
-
-def _count(name: str, value, minimum: int = 1) -> int:
-    what = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
-    try:
-        n = operator.index(value)
-    except TypeError:
-        raise ValueError(f"{name} must be {what}, got {value!r}") from None
-    if isinstance(value, bool) or n < minimum:
-        raise ValueError(f"{name} must be {what}, got {value!r}")
-    return n
 
 
 @dataclass(frozen=True)
@@ -48,6 +36,22 @@ class Mesh:
         May be 0 only if the BM spans the whole width.
     nz : int
         Fluid elements across the chamber height, 4.
+
+    A count that is not an integer (a float, a bool, a string) raises ``TypeError``; one
+    below its minimum (1, or 0 for ``ny_rest``) raises ``ValueError``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> mesh = Mesh(nx=16)
+    >>> mesh.n_face, mesh.n_nodes          # (8 + 1) x (4 + 1) pressure nodes per face
+    (45, 765)
+    >>> round(mesh.spacing(BoxModel()) * 1e3, 4)   # segment length, mm
+    2.1875
+    >>> Mesh(nx=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: nx must be an integer >= 1, got 0
     """
 
     nx: int = 512
@@ -57,8 +61,8 @@ class Mesh:
 
     def __post_init__(self) -> None:
         for name in ("nx", "ny_bm", "nz"):
-            object.__setattr__(self, name, _count(name, getattr(self, name)))
-        object.__setattr__(self, "ny_rest", _count("ny_rest", self.ny_rest, minimum=0))
+            object.__setattr__(self, name, check_integer(name, getattr(self, name), 1))
+        object.__setattr__(self, "ny_rest", check_integer("ny_rest", self.ny_rest, 0))
 
     # ---- counts -------------------------------------------------------------------------
     @property
@@ -83,7 +87,11 @@ class Mesh:
 
     # ---- coordinates (need the model's geometry) -----------------------------------------
     def check_fits(self, model: BoxModel) -> None:
-        """Raise ``ValueError`` if this grid cannot place the BM of ``model``."""
+        """Raise ``ValueError`` if this grid cannot place the BM of ``model``.
+
+        ``ny_rest`` must be 0 exactly when the BM spans the chamber (``bm_width == width``).
+        """
+        check_instance("model", model, BoxModel)
         if self.ny_rest == 0 and model.bm_width < model.width:
             raise ValueError(
                 "ny_rest must be >= 1 when the BM is narrower than the chamber "
@@ -96,6 +104,7 @@ class Mesh:
 
     def x_nodes(self, model: BoxModel) -> np.ndarray:
         """Face positions ``x_0 = 0 ... x_nx = L``, m."""
+        check_instance("model", model, BoxModel)
         return np.linspace(0.0, model.length, self.nx + 1)
 
     def x_centres(self, model: BoxModel) -> np.ndarray:
@@ -105,6 +114,7 @@ class Mesh:
 
     def spacing(self, model: BoxModel) -> float:
         """Segment length ``Delta = L / nx``, m."""
+        check_instance("model", model, BoxModel)
         return model.length / self.nx
 
     def y_nodes(self, model: BoxModel) -> np.ndarray:
@@ -118,6 +128,7 @@ class Mesh:
 
     def z_nodes(self, model: BoxModel) -> np.ndarray:
         """Node heights above the partition, m."""
+        check_instance("model", model, BoxModel)
         return np.linspace(0.0, model.height, self.nz + 1)
 
     def face_coordinates(self, model: BoxModel) -> tuple[np.ndarray, np.ndarray]:

@@ -21,11 +21,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BoxModel", "check_frequency", "check_positions", "BM_MASS_1D", "BM_MASS_FE"]
+__all__ = ["BoxModel", "check_frequency", "check_positions", "check_real", "check_integer",
+           "check_index", "check_instance", "check_array", "BM_MASS_1D", "BM_MASS_FE"]
 
 #: Table 1's "1D BM mass", kg/m²: the moving mass plus the fluid's added mass, used with 1D
 #: fluid coupling (Eq. 6).
@@ -34,40 +36,229 @@ BM_MASS_1D = 0.3
 BM_MASS_FE = 0.2
 
 
+def _is_real(value) -> bool:
+    """A real scalar (Python or numpy), not a bool: ``isinstance(True, int)`` is True."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
+def check_real(name: str, value, low: float | None = None, high: float | None = None, *,
+               open_low: bool = False, open_high: bool = False) -> float:
+    """Validate a finite real number within ``[low, high]``; returns it as a float.
+
+    ``open_low`` / ``open_high`` exclude the bound itself (``low < value``). Strings, bools,
+    complex numbers, ``None`` and arrays raise ``TypeError``; NaN, infinities and values out
+    of range raise ``ValueError``; both messages name ``name`` and the value.
+
+    Examples
+    --------
+    >>> check_real("tol", 1e-6, 0.0, open_low=True)
+    1e-06
+    >>> check_real("tol", 0.0, 0.0, open_low=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: tol must be > 0.0, got 0.0
+    """
+    if not _is_real(value):
+        raise TypeError(f"{name} must be a finite real number, got {type(value).__name__} "
+                        f"{value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite real number, got {value!r}")
+    if low is not None and (v < low or (open_low and v == low)):
+        raise ValueError(f"{name} must be {'>' if open_low else '>='} {low}, got {value!r}")
+    if high is not None and (v > high or (open_high and v == high)):
+        raise ValueError(f"{name} must be {'<' if open_high else '<='} {high}, got {value!r}")
+    return v
+
+
+def check_integer(name: str, value, low: int | None = None, high: int | None = None) -> int:
+    """Validate an integer (Python or numpy, not a bool) within ``[low, high]``; returns it.
+
+    Examples
+    --------
+    >>> check_integer("n_track", 401, 2)
+    401
+    >>> check_integer("n_track", 2.5, 2)
+    Traceback (most recent call last):
+    ...
+    TypeError: n_track must be an integer, got float 2.5
+    """
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    n = int(value)
+    if (low is not None and n < low) or (high is not None and n > high):
+        allowed = (f"in [{low}, {high}]" if low is not None and high is not None
+                   else f">= {low}" if low is not None else f"<= {high}")
+        raise ValueError(f"{name} must be an integer {allowed}, got {value!r}")
+    return n
+
+
+def check_index(name: str, value, size: int) -> int:
+    """Validate an index ``0 <= value < size`` (no negative indices: they wrap silently).
+
+    Examples
+    --------
+    >>> check_index("n", 3, 16)
+    3
+    >>> check_index("n", -1, 16)
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an integer in [0, 15], got -1
+    """
+    return check_integer(name, value, 0, size - 1)
+
+
+def check_instance(name: str, value, cls, what: str | None = None):
+    """Raise ``TypeError`` unless ``value`` is a ``cls``; returns ``value``.
+
+    Examples
+    --------
+    >>> check_instance("model", BoxModel(), BoxModel).bm_mass
+    0.03
+    >>> check_instance("model", None, BoxModel)
+    Traceback (most recent call last):
+    ...
+    TypeError: model must be a BoxModel, got NoneType None
+    """
+    if not isinstance(value, cls):
+        names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+        raise TypeError(f"{name} must be {what or 'a ' + names}, got "
+                        f"{type(value).__name__} {value!r}"[:300])
+    return value
+
+
+def check_array(name: str, value, shape: tuple | None = None, *, ndim: int | None = None,
+                dtype=float, finite: bool = True) -> np.ndarray:
+    """Validate an array argument: numeric, of ``shape`` (``None`` entries: any length).
+
+    ``dtype`` is ``float`` or ``complex``; a complex array where a real one is meant, bools,
+    strings and objects raise ``TypeError``; a wrong shape, or (with ``finite``) NaN or inf,
+    ``ValueError``. Returns ``numpy.asarray(value, dtype)`` (no copy if it already is one).
+    Checks the whole array once: for arguments, not inner loops.
+
+    Examples
+    --------
+    >>> check_array("v", [1.0, 2.0], (2,))
+    array([1., 2.])
+    >>> check_array("v", [1.0, 2.0], (3,))
+    Traceback (most recent call last):
+    ...
+    ValueError: v must have shape (3,), got shape (2,)
+    """
+    arr = None
+    if value is not None and not isinstance(value, str | bytes):
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError):   # ragged nested sequences
+            arr = None
+    kinds = "iuf" if dtype is float else "iufc"
+    if arr is None or arr.dtype.kind not in kinds:
+        want = "real" if dtype is float else "numeric"
+        got = (f"an array of {arr.dtype}" if arr is not None
+               else f"{type(value).__name__} {value!r}"[:200])
+        raise TypeError(f"{name} must be a {want} array, got {got}")
+    arr = arr.astype(dtype, copy=False)
+    if ndim is not None and arr.ndim != ndim:
+        raise ValueError(f"{name} must be a {ndim}D array, got shape {arr.shape}")
+    if shape is not None and (arr.ndim != len(shape) or any(
+            s is not None and s != a for s, a in zip(shape, arr.shape, strict=True))):
+        want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + \
+            ("," if len(shape) == 1 else "") + ")"
+        raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
+    if finite and not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; it contains NaN or inf")
+    return arr
+
+
+def _unwritable(a: np.ndarray) -> bool:
+    """True if neither ``a`` nor any array it is a view of can be written through numpy."""
+    while isinstance(a, np.ndarray):
+        if a.flags.writeable:
+            return False
+        a = a.base
+    return True
+
+
+def _seal(a: np.ndarray) -> np.ndarray:
+    """Make a freshly computed array (and the arrays it views) read-only, in place.
+
+    For the package's own results, before they go into a frozen result class: no copy.
+    """
+    b = a
+    while isinstance(b, np.ndarray):
+        b.setflags(write=False)
+        b = b.base
+    return a
+
+
+def _freeze(obj, names) -> None:
+    """In a frozen dataclass's ``__post_init__``: make the array fields ``names`` read-only.
+
+    An array that is already read-only all the way down (a sealed result) is kept as it is;
+    any other (the caller's, still writable) is copied first, so that freezing the result
+    neither changes the caller's array nor lets the caller change the result.
+    """
+    for name in names:
+        a = getattr(obj, name)
+        if not isinstance(a, np.ndarray):
+            raise TypeError(f"{name} must be a numpy array, got {type(a).__name__}")
+        if not _unwritable(a):
+            a = a.copy()
+            a.setflags(write=False)
+            object.__setattr__(obj, name, a)
+
+
 def _check_real(name: str, value, strict: bool = True) -> None:
     """``value`` must be a finite real number, > 0 (``strict``) or >= 0."""
-    real = isinstance(value, int | float | np.floating | np.integer) and not isinstance(
-        value, bool | np.bool_)
-    if not (real and math.isfinite(value)):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}")
-    if value < 0 or (strict and value == 0):
-        raise ValueError(f"{name} must be {'positive' if strict else '>= 0'}, got {value!r}")
+    check_real(name, value, 0.0, open_low=strict)
 
 
-def check_frequency(frequency: float) -> float:
-    """Validate a driving frequency (Hz): finite and positive; returns it as a float."""
-    try:
-        f = float(frequency)
-    except (TypeError, ValueError):
-        raise ValueError(f"frequency must be a real number in Hz, got {frequency!r}") from None
+def check_frequency(frequency, name: str = "frequency") -> float:
+    """Validate a driving frequency (Hz): a finite real number > 0; returns it as a float.
+
+    Examples
+    --------
+    >>> check_frequency(1000)
+    1000.0
+    >>> check_frequency(-1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: frequency must be finite and > 0 Hz, got -1.0
+    """
+    if not _is_real(frequency):
+        raise TypeError(f"{name} must be a real number in Hz, got "
+                        f"{type(frequency).__name__} {frequency!r}")
+    f = float(frequency)
     if not math.isfinite(f) or f <= 0:
-        raise ValueError(f"frequency must be finite and > 0 Hz, got {frequency!r}")
+        raise ValueError(f"{name} must be finite and > 0 Hz, got {frequency!r}")
     return f
 
 
-def check_positions(x, length: float | None = None) -> np.ndarray:
-    """Validate positions along the cochlea (m): a finite 1D array, within [0, length]."""
-    arr = np.atleast_1d(np.asarray(x, dtype=float))
+def check_positions(x, length: float | None = None, name: str = "x") -> np.ndarray:
+    """Validate positions along the cochlea (m): a finite 1D array, within ``[0, length]``.
+
+    A scalar becomes a 1-element array. Returns a float array.
+
+    Examples
+    --------
+    >>> check_positions(0.01, 35e-3)
+    array([0.01])
+    >>> check_positions([0.0, 0.04], 35e-3)
+    Traceback (most recent call last):
+    ...
+    ValueError: x must lie in [0, 0.035] m (the cochlea's length); got values in [0.0, 0.04] m
+    """
+    arr = np.atleast_1d(check_array(name, x, finite=False))
     if arr.ndim != 1:
-        raise ValueError(f"x must be a scalar or a 1D array of positions in m, "
+        raise ValueError(f"{name} must be a scalar or a 1D array of positions in m, "
                          f"got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} must hold at least one position, got an empty array")
     if not np.all(np.isfinite(arr)):
-        raise ValueError("x must be finite (positions in m); it contains NaN or inf")
-    outside = arr.min(initial=0.0) < 0 or arr.max(initial=0.0) > length * (1 + 1e-12) \
-        if length is not None else False
-    if outside:
+        raise ValueError(f"{name} must be finite (positions in m); it contains NaN or inf")
+    if length is not None and (arr.min() < 0 or arr.max() > length * (1 + 1e-12)):
         raise ValueError(
-            f"x must lie in [0, {length}] m (the cochlea's length); "
+            f"{name} must lie in [0, {length}] m (the cochlea's length); "
             f"got values in [{arr.min()}, {arr.max()}] m"
         )
     return arr
@@ -168,18 +359,35 @@ class BoxModel:
         """
         return self.chambers * self.rho * (self.a - self.b) / self.effective_height
 
+    def _positions(self, x) -> np.ndarray:
+        """``x`` validated (finite, within ``[0, length]``), in its own shape."""
+        return check_positions(x, self.length).reshape(np.shape(x))
+
     def stiffness(self, x) -> np.ndarray:
         """BM stiffness per area ``s(x) = omega_B^2 m_s exp(-2x/l)``, Pa/m (Eq. 12).
 
-        ``m_s`` is :attr:`effective_stiffness_mass`; ``x`` in m.
+        ``m_s`` is :attr:`effective_stiffness_mass`; ``x`` in m, within ``[0, length]``
+        (an array, or a scalar for a 0-d result).
+
+        Examples
+        --------
+        >>> BoxModel().stiffness([0.0]) / (2 * math.pi * 20e3) ** 2   # m_s at the base
+        array([0.03])
         """
-        x = np.asarray(x, dtype=float)
+        x = self._positions(x)
         m_s = self.effective_stiffness_mass
         return self.omega_base**2 * m_s * np.exp(-2 * x / self.length_scale)
 
     def damping(self, x) -> np.ndarray:
-        """BM damping per area ``r(x) = 2 zeta_0 m_s omega_B exp(-x/l)``, Pa s/m (Eq. 13)."""
-        x = np.asarray(x, dtype=float)
+        """BM damping per area ``r(x) = 2 zeta_0 m_s omega_B exp(-x/l)``, Pa s/m (Eq. 13).
+
+        Examples
+        --------
+        >>> m = BoxModel()
+        >>> bool(np.isclose(m.damping(0.0), 2 * 0.1 * 0.03 * m.omega_base))
+        True
+        """
+        x = self._positions(x)
         return (2 * self.damping_ratio * self.effective_stiffness_mass * self.omega_base
                 * np.exp(-x / self.length_scale))
 
@@ -187,6 +395,12 @@ class BoxModel:
         """In-vacuo natural frequency ``sqrt(s(x) / m_0)`` of the BM, rad/s (Eq. 11).
 
         Equal to ``omega_B exp(-x/l)`` when ``stiffness_mass`` is ``bm_mass``.
+
+        Examples
+        --------
+        >>> m = BoxModel()
+        >>> round(float(m.natural_frequency(7e-3) / m.omega_base * math.e), 12)
+        1.0
         """
         return np.sqrt(self.stiffness(x) / self.bm_mass)
 
@@ -196,15 +410,38 @@ class BoxModel:
         Parameters
         ----------
         x : array_like
-            Positions from the stapes, m.
+            Positions from the stapes, m, within ``[0, length]``.
         frequency : float
             Driving frequency, Hz.
+
+        Examples
+        --------
+        >>> z = BoxModel().bm_impedance([0.0, 10e-3], 1000.0)
+        >>> z.shape, bool(np.all(z.real > 0))
+        ((2,), True)
         """
         omega = 2 * math.pi * check_frequency(frequency)
-        x = check_positions(x)
+        x = self._positions(x)
         return 1j * omega * self.bm_mass + self.stiffness(x) / (1j * omega) + self.damping(x)
 
     def characteristic_place(self, frequency: float) -> float:
-        """Position where ``sqrt(s / m_s) = omega``: the natural-frequency place, m (Eq. 11)."""
+        """Position where ``sqrt(s / m_s) = omega``: the natural-frequency place, m (Eq. 11).
+
+        ``l ln(omega_B / omega)``. Only frequencies that the map covers have a place: from
+        the apex's natural frequency ``omega_B exp(-L/l) / 2 pi`` to the base's
+        ``omega_B / 2 pi`` (135 Hz to 20 kHz for Table 1); others raise ``ValueError``.
+
+        Examples
+        --------
+        >>> round(BoxModel().characteristic_place(1000.0) * 1e3, 2)   # mm
+        20.97
+        """
         omega = 2 * math.pi * check_frequency(frequency)
-        return self.length_scale * math.log(self.omega_base / omega)
+        f_base = self.omega_base / (2 * math.pi)
+        f_apex = f_base * math.exp(-self.length / self.length_scale)
+        if not f_apex * (1 - 1e-12) <= omega / (2 * math.pi) <= f_base * (1 + 1e-12):
+            raise ValueError(
+                f"frequency must lie within the natural-frequency map, [{f_apex:.6g}, "
+                f"{f_base:.6g}] Hz (apex to base), to have a place; got {frequency!r}")
+        place = self.length_scale * math.log(self.omega_base / omega)
+        return min(max(place, 0.0), self.length)

@@ -33,9 +33,17 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .elements import assemble_1d, bm_slice, linear_1d
+from .elements import BMSlice, assemble_1d, bm_slice, linear_1d
 from .mesh import Mesh
-from .parameters import BoxModel, check_frequency
+from .parameters import (
+    BoxModel,
+    _freeze,
+    _seal,
+    check_array,
+    check_frequency,
+    check_index,
+    check_instance,
+)
 
 __all__ = ["CrossSection", "cross_section", "Segments", "segment_stiffness", "plate_modes",
            "PlateWarning", "radial_eigenvalue", "resolve",
@@ -49,6 +57,15 @@ class CrossSection:
     ``stiffness = Ky(x)Mz + My(x)Kz`` (dimensionless) and ``mass = My(x)Mz`` (m²), so that a
     segment of length ``Delta`` has ``H = Kx(x)mass + Mx(x)stiffness``. ``face_area``:
     ``int N dS`` of each node over a face, m².
+
+    Built by :func:`cross_section` (which validates its arguments).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> cs = cross_section(BoxModel(), Mesh(nx=16))
+    >>> cs.mass.shape, round(float(cs.face_area.sum()) * 1e6, 9)   # W H = 1 mm^2
+    ((45, 45), 1.0)
     """
 
     stiffness: np.ndarray
@@ -56,8 +73,24 @@ class CrossSection:
     face_area: np.ndarray
 
 
+def _model_mesh(model, mesh) -> Mesh:
+    """Check ``model`` and ``mesh`` (``None``: the paper's ``Mesh()``) and that they fit."""
+    check_instance("model", model, BoxModel)
+    mesh = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
+    mesh.check_fits(model)
+    return mesh
+
+
 def cross_section(model: BoxModel, mesh: Mesh) -> CrossSection:
-    """The fluid cross-section matrices of ``mesh`` for the chamber of ``model``."""
+    """The fluid cross-section matrices of ``mesh`` for the chamber of ``model``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> cross_section(BoxModel(), Mesh(nx=16, ny_bm=1, ny_rest=1, nz=1)).stiffness.shape
+    (6, 6)
+    """
+    _model_mesh(model, mesh)
     ky, my = assemble_1d(mesh.y_nodes(model))
     kz, mz = assemble_1d(mesh.z_nodes(model))
     area = np.kron(my.sum(axis=1), mz.sum(axis=1))
@@ -68,9 +101,18 @@ def stapes_flux(model: BoxModel, frequency: float, mesh: Mesh, velocity: complex
     """Nodal flux of the stapes drive on the ``x = 0`` face, Pa m.
 
     ``q = i w rho V_s int N dS``: a uniform normal fluid velocity ``V_s`` (m/s) into the
-    chamber; ``frequency`` in Hz.
+    chamber (a finite number, complex for a phase); ``frequency`` in Hz.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> q = stapes_flux(BoxModel(), 1000.0, Mesh(nx=16))
+    >>> q.shape, round(float(q.imag.sum()) / (2 * math.pi * 1000 * 1000 * 1e-6), 9)
+    ((45,), 1.0)
     """
-    omega = 2 * math.pi * frequency
+    _model_mesh(model, mesh)
+    omega = 2 * math.pi * check_frequency(frequency)
+    velocity = complex(check_array("velocity", velocity, (), dtype=complex))
     return 1j * omega * model.rho * velocity * cross_section(model, mesh).face_area
 
 
@@ -79,7 +121,15 @@ def plate_modes(model: BoxModel, mesh: Mesh):
 
     Returns ``(slice, eigenvalues, modes)`` with ``K phi = kappa M phi``, ``phi^T M phi = 1``,
     ascending ``kappa`` (1/m⁴ for ``D = 1`` N m, ``m = 1`` kg/m²).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> sl, kappa, phi = plate_modes(BoxModel(), Mesh(nx=512))
+    >>> bool(np.all(np.diff(kappa) >= 0)), phi.shape == sl.mass.shape
+    (True, True)
     """
+    mesh = _model_mesh(model, mesh)
     sl = bm_slice(mesh.spacing(model), model.bm_width, mesh.ny_bm)
     kappa, phi = scipy.linalg.eigh(sl.stiffness, sl.mass)
     return sl, kappa, phi
@@ -93,7 +143,15 @@ def radial_eigenvalue(sl) -> float:
     (``Delta > B / ny_bm``), a mode that also bends the slice along x falls *below* this one
     (on the paper's mesh by 0.1%, with 256 segments by 2%, with 64 by 55%), so the stiffness
     is calibrated on this eigenvalue, not on the slice's lowest.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> sl = plate_modes(BoxModel(), Mesh())[0]
+    >>> round(radial_eigenvalue(sl) / (np.pi / 0.3e-3) ** 4, 2)     # beam: (pi / B)^4
+    1.0
     """
+    check_instance("sl", sl, BMSlice, "a cochlea.elements.BMSlice")
     u = sl.uniform
     return float(scipy.linalg.eigh(u.T @ sl.stiffness @ u, u.T @ sl.mass @ u,
                                    eigvals_only=True)[0])
@@ -129,6 +187,18 @@ class Segments:
         ``w(y)`` on the slice's centre line from its plate DOFs.
     bending_stiffness : ndarray (nx,)
         Plate bending stiffness ``D(n)``, N m.
+
+    The arrays are read-only (``ValueError`` on writing): the FE model, the WFE waves and
+    the decomposition share them. Arrays given by a caller that are still writable are
+    copied first.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> seg = segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1,
+    ...                         ny_rest=1, nz=1))
+    >>> seg.bm.shape, seg.dense(0).shape, seg.bm.flags.writeable
+    ((256, 4, 4), (12, 12), False)
     """
 
     model: BoxModel
@@ -144,13 +214,32 @@ class Segments:
     radial: np.ndarray
     bending_stiffness: np.ndarray
 
+    def __post_init__(self) -> None:
+        check_instance("model", self.model, BoxModel)
+        check_instance("mesh", self.mesh, Mesh)
+        object.__setattr__(self, "frequency", check_frequency(self.frequency))
+        _freeze(self, ("x", "fluid", "bm_index", "bm", "recovery", "modal", "radial_y",
+                       "radial", "bending_stiffness"))
+        nx, nb, nf = self.mesh.nx, 2 * (self.mesh.ny_bm + 1), 2 * self.mesh.n_face
+        for name, shape in (("x", (nx,)), ("fluid", (nf, nf)), ("bm_index", (nb,)),
+                            ("bm", (nx, nb, nb)), ("bending_stiffness", (nx,))):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} must have shape {shape} for mesh {self.mesh}, got "
+                                 f"{getattr(self, name).shape}")
+
     @property
     def omega(self) -> float:
         """Angular frequency, rad/s."""
         return 2 * math.pi * self.frequency
 
     def dense(self, n=None) -> np.ndarray:
-        """``D~(n)`` as dense ``(2 n_face, 2 n_face)`` matrices, for segments ``n`` (all)."""
+        """``D~(n)`` as dense ``(2 n_face, 2 n_face)`` matrices, for segment ``n`` (all).
+
+        ``n``: ``None`` (all segments, ``(nx, 2 n_face, 2 n_face)``) or an index
+        ``0 <= n < nx``.
+        """
+        if n is not None:
+            n = check_index("n", n, self.mesh.nx)
         bm = self.bm if n is None else self.bm[n]
         d = np.broadcast_to(self.fluid, bm.shape[:-2] + self.fluid.shape).astype(complex)
         ix = np.ix_(self.bm_index, self.bm_index)
@@ -163,13 +252,33 @@ class Segments:
         ``p_left``, ``p_right``: ``(nx, n_face, ...)`` pressures, Pa. Returns
         ``(nx, n_plate, ...)`` displacements (m and rad).
         """
+        p_left = _face_pressures("p_left", p_left, self.mesh)
+        p_right = _face_pressures("p_right", p_right, self.mesh)
+        if p_left.shape != p_right.shape:
+            raise ValueError(f"p_left and p_right must have the same shape, got "
+                             f"{p_left.shape} and {p_right.shape}")
         nodes = self.mesh.bm_face_nodes
         p_bm = np.concatenate([p_left[:, nodes], p_right[:, nodes]], axis=1)
         return np.einsum("nij,nj...->ni...", self.recovery, p_bm)
 
     def modal_velocity(self, w: np.ndarray) -> np.ndarray:
-        """Modal BM velocity ``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs."""
+        """Modal BM velocity ``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs.
+
+        ``w``: ``(nx, n_plate, ...)``, as from :meth:`bm_displacement`.
+        """
+        w = check_array("w", w, dtype=complex, finite=False)
+        if w.ndim < 2 or w.shape[:2] != self.recovery.shape[:2]:
+            raise ValueError(f"w must have shape (nx, n_plate, ...) = "
+                             f"{self.recovery.shape[:2]} + (...), got {w.shape}")
         return 2j * self.omega * np.einsum("i,ni...->n...", self.modal, w)
+
+
+def _face_pressures(name: str, p, mesh: Mesh) -> np.ndarray:
+    p = check_array(name, p, dtype=complex, finite=False)
+    if p.ndim < 2 or p.shape[:2] != (mesh.nx, mesh.n_face):
+        raise ValueError(f"{name} must have shape (nx, n_face, ...) = "
+                         f"{(mesh.nx, mesh.n_face)} + (...), got {p.shape}")
+    return p
 
 
 def resolve(model, frequency, mesh, caller: str) -> Segments:
@@ -179,6 +288,17 @@ def resolve(model, frequency, mesh, caller: str) -> Segments:
     :func:`cochlea.wfe.analyse`: either the first argument is a :class:`Segments` (then
     ``frequency`` and ``mesh`` must be left out: they are the segments' own), or it is a
     :class:`~cochlea.parameters.BoxModel` and ``frequency`` (Hz) is required.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> seg = resolve(BoxModel(), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1), "f")
+    >>> resolve(seg, None, None, "f") is seg
+    True
+    >>> resolve(seg, 2000.0, None, "f")
+    Traceback (most recent call last):
+    ...
+    TypeError: f(segments) takes no frequency: ...
     """
     if isinstance(model, Segments):
         extra = [n for n, v in (("frequency", frequency), ("mesh", mesh)) if v is not None]
@@ -198,7 +318,13 @@ def resolve(model, frequency, mesh, caller: str) -> Segments:
 
 
 class PlateWarning(UserWarning):
-    """A BM slice has an in-vacuo mode well below its radial (x-uniform) first mode."""
+    """A BM slice has an in-vacuo mode well below its radial (x-uniform) first mode.
+
+    Examples
+    --------
+    >>> issubclass(PlateWarning, UserWarning)
+    True
+    """
 
 
 def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None) -> Segments:
@@ -216,9 +342,16 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     Returns
     -------
     Segments
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> seg = segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1,
+    ...                         ny_rest=1, nz=1))
+    >>> seg.x.shape, seg.fluid.shape                # 256 segments, 2 x 6 face DOFs
+    ((256,), (12, 12))
     """
-    mesh = Mesh() if mesh is None else mesh
-    mesh.check_fits(model)
+    mesh = _model_mesh(model, mesh)
     omega = 2 * math.pi * check_frequency(frequency)
     delta = mesh.spacing(model)
     cs = cross_section(model, mesh)
@@ -249,10 +382,10 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     nodes = mesh.bm_face_nodes
     bm_index = np.concatenate([nodes, nodes + mesh.n_face])
     return Segments(
-        model=model, mesh=mesh, frequency=float(frequency), x=x, fluid=fluid,
-        bm_index=bm_index, bm=bm, recovery=recovery, modal=sl.modal,
-        radial_y=sl.radial_y, radial=sl.radial,
-        bending_stiffness=bending,
+        model=model, mesh=mesh, frequency=float(frequency), x=_seal(x), fluid=_seal(fluid),
+        bm_index=_seal(bm_index), bm=_seal(bm), recovery=_seal(recovery),
+        modal=_seal(sl.modal), radial_y=_seal(sl.radial_y), radial=_seal(sl.radial),
+        bending_stiffness=_seal(bending),
     )
 
 
@@ -266,8 +399,14 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
     ``c = model.chambers``): ``m_a = (2 c rho / B) f^T P'``, so one chamber adds exactly half
     the mass of two. It is the FE counterpart of ``2 rho (a - b) / h`` (Eq. 8)
     and of :func:`cochlea.dispersion.added_mass_exact`.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> round(added_mass(BoxModel(), Mesh()), 3)         # kg/m^2
+    0.444
     """
-    mesh = Mesh() if mesh is None else mesh
+    mesh = _model_mesh(model, mesh)
     cs = cross_section(model, mesh)
     y = mesh.y_nodes(model)
     g, wg = np.polynomial.legendre.leggauss(8)

@@ -18,14 +18,21 @@ import numpy as np
 
 from . import dispersion, fe, wfe
 from .mesh import Mesh
-from .parameters import BoxModel
+from .parameters import BoxModel, check_frequency, check_instance, check_integer, check_real
 
 __all__ = ["Bisection", "bisect", "apical_gap", "damping_threshold", "peak_places", "mesh_study"]
 
 
 @dataclass(frozen=True)
 class Bisection:
-    """Result of a bisection: the bracket ``[low, high]`` and its evaluations."""
+    """Result of a bisection: the bracket ``[low, high]`` and its evaluations.
+
+    Examples
+    --------
+    >>> b = Bisection(0.25, 0.5, ((0.0, -1.0), (1.0, 1.0)))
+    >>> b.value
+    0.375
+    """
 
     low: float
     high: float
@@ -57,7 +64,14 @@ def bisect(g: Callable[[float], float], low: float, high: float, tol: float,
     --------
     >>> round(bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-6).value, 6)
     0.3
+    >>> bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-6, max_iter=3)
+    Traceback (most recent call last):
+    ...
+    RuntimeError: bisect: the bracket [0.25, 0.375] is still wider than tol=1e-06 after ...
     """
+    if not callable(g):
+        raise TypeError(f"g must be a callable g(x) -> float, got {type(g).__name__} {g!r}")
+    max_iter = check_integer("max_iter", max_iter, 1)
     for name, v in (("low", low), ("high", high), ("tol", tol)):
         if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer) \
                 or not np.isfinite(v):
@@ -94,8 +108,20 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
     """``Im k_1 - Im k_2`` at the apex (last segment / ``x = L``), rad/m.
 
     Positive when the tracked slow wave (wave 1) is less attenuated apically than wave 2,
-    as in the paper's analytic Fig. 2; negative as in its WFE Fig. 5.
+    as in the paper's analytic Fig. 2; negative as in its WFE Fig. 5. ``method``:
+    ``"wfe"`` (``mesh`` is used) or ``"analytic"`` (``mesh`` is ignored).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> gap = apical_gap(BoxModel(stiffness_mass=0.3), 1000.0, method="analytic")
+    >>> round(gap * 1e-3, 2)                         # 1/mm: wave 1 decays faster here
+    -31.95
     """
+    if method not in ("wfe", "analytic"):
+        raise ValueError(f"method must be 'wfe' or 'analytic', got {method!r}")
+    check_instance("model", model, BoxModel)
+    check_frequency(frequency)
     if method == "wfe":
         k = wfe.analyse(model, frequency, mesh).k[-1]
     elif method == "analytic":
@@ -122,8 +148,27 @@ def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | N
     bracket : (float, float)
         Damping ratios between which the sign of :func:`apical_gap` changes.
     tol : float
-        Width of the final bracket.
+        Width of the final bracket, ``> 0``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> b = damping_threshold(BoxModel(stiffness_mass=0.3), method="analytic",
+    ...                       bracket=(0.05, 0.5), tol=0.01)
+    >>> round(b.value, 2)
+    0.12
     """
+    check_instance("model", model, BoxModel)
+    check_frequency(frequency)
+    if method not in ("wfe", "analytic"):
+        raise ValueError(f"method must be 'wfe' or 'analytic', got {method!r}")
+    if not isinstance(bracket, tuple | list) or len(bracket) != 2:
+        raise TypeError(f"bracket must be a pair (low, high) of damping ratios, got "
+                        f"{bracket!r}")
+    low, high = (check_real(f"bracket[{i}]", v, 0.0) for i, v in enumerate(bracket))
+    if not low < high:
+        raise ValueError(f"bracket must have low < high, got {tuple(bracket)!r}")
+    check_real("tol", tol, 0.0, open_low=True)
     def g(zeta: float) -> float:
         return apical_gap(model.replace(damping_ratio=zeta), frequency, mesh, method)
 
@@ -138,11 +183,42 @@ def _progress(items, progress: bool, desc: str):
     return tqdm(items, desc=desc)
 
 
+def _check_progress(progress) -> None:
+    if not isinstance(progress, bool | np.bool_):
+        raise TypeError(f"progress must be True or False, got {type(progress).__name__} "
+                        f"{progress!r}")
+
+
+def _frequencies(frequencies) -> list[float]:
+    if isinstance(frequencies, str | bytes) or not isinstance(frequencies, Iterable):
+        raise TypeError(f"frequencies must be an iterable of frequencies in Hz, got "
+                        f"{type(frequencies).__name__} {frequencies!r}")
+    out = [check_frequency(f, f"frequencies[{i}]") for i, f in enumerate(frequencies)]
+    if not out:
+        raise ValueError("frequencies must hold at least one frequency, got none")
+    return out
+
+
 def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = None,
                 progress: bool = False) -> np.ndarray:
-    """FE response peak ``(x_peak m, level dB)`` at each frequency, ``(n, 2)``."""
+    """FE response peak ``(x_peak m, level dB)`` at each frequency, ``(n, 2)``.
+
+    ``frequencies``: a non-empty iterable of frequencies (Hz), all checked before any is
+    computed; ``progress``: show a progress bar.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> peaks = peak_places(BoxModel(bm_mass=0.2), [1000.0, 2000.0], mesh)
+    >>> peaks.shape, bool(peaks[1, 0] < peaks[0, 0])   # higher frequency, more basal
+    ((2, 2), True)
+    """
+    check_instance("model", model, BoxModel)
+    _check_progress(progress)
+    frequencies = _frequencies(frequencies)
     out = []
-    for f in _progress(list(frequencies), progress, "FE peak vs frequency"):
+    for f in _progress(frequencies, progress, "FE peak vs frequency"):
         res = fe.solve(model, f, mesh)
         out.append(fe.peak(res.x, res.v_bm))
     return np.array(out)
@@ -150,5 +226,23 @@ def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None
 
 def mesh_study(model: BoxModel, frequency: float, meshes: Iterable[Mesh],
                progress: bool = False) -> list[fe.FEResult]:
-    """The FE response on each mesh (for convergence studies)."""
-    return [fe.solve(model, frequency, m) for m in _progress(list(meshes), progress, "meshes")]
+    """The FE response on each mesh (for convergence studies).
+
+    ``meshes``: a non-empty iterable of :class:`~cochlea.mesh.Mesh`, all checked first.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> meshes = [Mesh(nx=n, ny_bm=1, ny_rest=1, nz=1) for n in (256, 512)]
+    >>> [r.x.shape for r in mesh_study(BoxModel(bm_mass=0.2), 1000.0, meshes)]
+    [(256,), (512,)]
+    """
+    check_instance("model", model, BoxModel)
+    check_frequency(frequency)
+    _check_progress(progress)
+    if isinstance(meshes, str | bytes) or not isinstance(meshes, Iterable):
+        raise TypeError(f"meshes must be an iterable of Mesh, got {type(meshes).__name__}")
+    meshes = [check_instance(f"meshes[{i}]", m, Mesh) for i, m in enumerate(meshes)]
+    if not meshes:
+        raise ValueError("meshes must hold at least one Mesh, got none")
+    return [fe.solve(model, frequency, m) for m in _progress(meshes, progress, "meshes")]

@@ -44,7 +44,16 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .mesh import Mesh
-from .parameters import BoxModel
+from .parameters import (
+    BoxModel,
+    _freeze,
+    _seal,
+    check_array,
+    check_index,
+    check_instance,
+    check_integer,
+    check_real,
+)
 from .segments import Segments, cross_section, resolve
 
 __all__ = ["Waves", "analyse", "face_blocks", "AliasingWarning", "select_waves",
@@ -52,7 +61,28 @@ __all__ = ["Waves", "analyse", "face_blocks", "AliasingWarning", "select_waves",
 
 
 class AliasingWarning(UserWarning):
-    """A resolved wave has ``|Re k| Delta`` near pi: too few elements per wavelength."""
+    """A resolved wave has ``|Re k| Delta`` near pi: too few elements per wavelength.
+
+    Examples
+    --------
+    >>> issubclass(AliasingWarning, UserWarning)
+    True
+    """
+
+
+def _segments(seg) -> Segments:
+    return check_instance("seg", seg, Segments,
+                          "the Segments of cochlea.segments.segment_stiffness")
+
+
+def _waves(waves) -> Waves:
+    return check_instance("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
+
+
+def _which(which) -> str:
+    if which not in ("forward", "backward"):
+        raise ValueError(f"which must be 'forward' or 'backward', got {which!r}")
+    return which
 
 
 def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -63,7 +93,16 @@ def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     which cancel in their sum, and long waves (``|k| Delta << 1``) live in what remains.
     Raises ``ValueError`` if a segment is not mirror-symmetric (``D~_LL != D~_RR`` or
     ``D~_LR`` not symmetric beyond round-off), which the half-size reduction needs.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, segments
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> [b.shape for b in face_blocks(seg)]
+    [(256, 6, 6), (256, 6, 6), (256, 6, 6)]
     """
+    _segments(seg)
     nf = seg.mesh.n_face
     nb = len(seg.bm_index) // 2
     node = seg.mesh.bm_face_nodes
@@ -116,6 +155,17 @@ class Waves:
         ``N_j = (1/lambda - lambda) phi^T D~_LR phi``, the symplectic normalisation.
     segments : Segments
         The segment matrices (shared with the full FE model).
+
+    The arrays are read-only (``ValueError`` on writing); writable arrays given by a caller
+    (e.g. through ``dataclasses.replace``) are copied first. Their shapes are checked.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> waves.k.shape, waves.n_waves, waves.k.flags.writeable
+    ((256, 6), 12, False)
     """
 
     x: np.ndarray
@@ -126,6 +176,19 @@ class Waves:
     q_backward: np.ndarray
     norm: np.ndarray
     segments: Segments
+
+    def __post_init__(self) -> None:
+        check_instance("segments", self.segments, Segments,
+                       "the Segments of cochlea.segments.segment_stiffness")
+        _freeze(self, ("x", "k", "lam", "phi", "q_forward", "q_backward", "norm"))
+        nx, nf = self.segments.mesh.nx, self.segments.mesh.n_face
+        m = self.k.shape[-1] if self.k.ndim == 2 else None
+        for name, shape in (("x", (nx,)), ("k", (nx, m)), ("lam", (nx, m)), ("norm", (nx, m)),
+                            ("phi", (nx, nf, m)), ("q_forward", (nx, nf, m)),
+                            ("q_backward", (nx, nf, m))):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} must have shape {shape} for mesh "
+                                 f"{self.segments.mesh}, got {getattr(self, name).shape}")
 
     @property
     def k_backward(self) -> np.ndarray:
@@ -147,7 +210,19 @@ class Waves:
 
         ``p, q``: ``(nx, n_face)``, one state per segment (pressure Pa, flux m²/s² ...
         in the units of ``q = D~ p``). Returns ``(a_forward, a_backward)``, ``(nx, n_face)``.
+
+        Examples
+        --------
+        >>> from cochlea import BoxModel, Mesh, wfe
+        >>> w = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1,
+        ...                 nz=1))
+        >>> a_f, a_b = w.amplitudes(w.phi[:, :, 0], w.q_forward[:, :, 0])   # wave 0 alone
+        >>> bool(np.allclose(a_f[:, 0], 1) and np.allclose(a_b, 0, atol=1e-8))
+        True
         """
+        shape = (self.segments.mesh.nx, self.segments.mesh.n_face)
+        p = check_array("p", p, shape, dtype=complex, finite=False)
+        q = check_array("q", q, shape, dtype=complex, finite=False)
         num_f = np.einsum("nkj,nk->nj", self.q_backward, p) - np.einsum("nkj,nk->nj", self.phi, q)
         num_b = np.einsum("nkj,nk->nj", self.phi, q) - np.einsum("nkj,nk->nj", self.q_forward, p)
         return num_f / self.norm, num_b / self.norm
@@ -157,18 +232,23 @@ class Waves:
 
         The segment's left face carries ``phi`` and its right face ``lambda phi``
         (``1/lambda`` for ``which="backward"``); Eq. (24). Returns ``(nx, n_plate, n_face)``.
+        ``which``: ``"forward"`` or ``"backward"``.
         """
-        lam = self.lam if which == "forward" else 1 / self.lam
+        lam = self.lam if _which(which) == "forward" else 1 / self.lam
         return self.segments.bm_displacement(self.phi, self.phi * lam[:, None, :])
 
     def bm_velocity(self, which: str = "forward") -> np.ndarray:
-        """Modal BM velocity (Eq. 22) of each wave's unit eigenvector, ``(nx, n_face)``."""
+        """Modal BM velocity (Eq. 22) of each wave's unit eigenvector, ``(nx, n_face)``.
+
+        ``which``: ``"forward"`` or ``"backward"``.
+        """
         return self.segments.modal_velocity(self.bm_displacement(which))
 
     def bm_radial(self, which: str = "forward") -> np.ndarray:
         """Radial BM displacement shape ``w(y)`` of each wave, ``(nx, n_y, n_face)``.
 
         Sampled at ``segments.radial_y`` on each slice's centre line (unit eigenvectors).
+        ``which``: ``"forward"`` or ``"backward"``.
         """
         return np.einsum("yi,nij->nyj", self.segments.radial, self.bm_displacement(which))
 
@@ -261,7 +341,18 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     AliasingWarning
         If a resolved wave (``|lambda| > 1/2``) has ``|Re k| Delta > pi/2``: fewer than four
         elements per wavelength, and ``k`` would alias beyond ``pi/Delta``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> k = waves.k[:, 0]                          # the slow wave, tracked along x
+    >>> bool(np.all(k.imag < 0)), round(float(k.real.max()) * 1e-3, 1)   # 1/mm
+    (True, 8.9)
     """
+    if not isinstance(track, bool | np.bool_):
+        raise TypeError(f"track must be True or False, got {type(track).__name__} {track!r}")
     segments = resolve(model, frequency, mesh, "wfe.analyse")
     delta = segments.mesh.spacing(segments.model)
     s, c, ll = face_blocks(segments)
@@ -298,12 +389,12 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
             AliasingWarning, stacklevel=2)
     return Waves(
         x=segments.x,
-        k=k,
-        lam=take(lam, order, axis=1),
-        phi=take(phi, order[:, None, :], axis=2),
-        q_forward=take(qf, order[:, None, :], axis=2),
-        q_backward=take(qb, order[:, None, :], axis=2),
-        norm=take(norm, order, axis=1),
+        k=_seal(k),
+        lam=_seal(take(lam, order, axis=1)),
+        phi=_seal(take(phi, order[:, None, :], axis=2)),
+        q_forward=_seal(take(qf, order[:, None, :], axis=2)),
+        q_backward=_seal(take(qb, order[:, None, :], axis=2)),
+        norm=_seal(take(norm, order, axis=1)),
         segments=segments,
     )
 
@@ -312,8 +403,19 @@ def radial_bending_fraction(waves: Waves, order: int = 2) -> np.ndarray:
     """Share of each wave's radial BM shape in ``sin(order pi y / B)``, ``(nx, n_face)``.
 
     ``|<w, s>|^2 / (<w, w> <s, s>)`` over the sampled radial shape: 1 for a pure
-    ``order``-th bending mode, small for the others.
+    ``order``-th bending mode, small for the others. ``order``: an integer >= 1.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> f = radial_bending_fraction(waves, 1)
+    >>> f.shape, bool(np.all((f >= 0) & (f <= 1)))
+    ((256, 6), True)
     """
+    _waves(waves)
+    order = check_integer("order", order, 1)
     y = waves.segments.radial_y
     s = np.sin(order * np.pi * y / y[-1])
     w = waves.bm_radial()
@@ -331,7 +433,23 @@ def select_waves(waves: Waves, n_least: int = 4, threshold: float = 0.5) -> np.n
     among the other tracked waves, those whose shape is mostly ``sin(2 pi y / B)``
     (:func:`radial_bending_fraction` above ``threshold``) somewhere along the cochlea, the
     one that is least attenuated there (the second bending mode "cuts on" apically).
+    ``n_least``: an integer in ``[1, n_face - 1]``; ``threshold`` in ``[0, 1]``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=320, ny_bm=2, ny_rest=1, nz=1)   # 2 plate elements across the BM
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> select_waves(waves).tolist()
+    [0, 1, 2, 3, 5]
+    >>> select_waves(waves, n_least=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_least must be an integer in [1, 7], got 0
     """
+    _waves(waves)
+    n_least = check_integer("n_least", n_least, 1, waves.k.shape[1] - 1)
+    threshold = check_real("threshold", threshold, 0.0, 1.0)
     frac = radial_bending_fraction(waves, 2)
     cols = np.arange(n_least, waves.k.shape[1])
     ok = frac[:, cols] > threshold
@@ -346,8 +464,22 @@ def transfer_matrix(seg: Segments, n: int) -> np.ndarray:
     """The explicit transfer matrix ``T(n)`` of Eq. (30), ``2 n_face`` square (for checks).
 
     ``[p_R; -q_R] = T [p_L; q_L]``. Forming it needs ``D~_LR^-1``; :func:`analyse` never
-    does. Use it to verify the half-size solution (:func:`verify`).
+    does. Use it to verify the half-size solution (:func:`verify`). ``n``: a segment index,
+    ``0 <= n < nx`` (negative indices are rejected, not wrapped).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, segments
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> transfer_matrix(seg, 0).shape
+    (12, 12)
+    >>> transfer_matrix(seg, 256)
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an integer in [0, 255], got 256
     """
+    n = check_index("n", n, _segments(seg).mesh.nx)
     d = seg.dense(n)
     nf = seg.mesh.n_face
     ll, lr, rl, rr = d[:nf, :nf], d[:nf, nf:], d[nf:, :nf], d[nf:, nf:]
@@ -363,8 +495,17 @@ def verify(waves: Waves, n: int) -> dict[str, float]:
     |lambda psi_b|`` for ``b`` = the p and the q rows; the largest relative mismatch
     between the eigenvalues of ``T`` (``numpy.linalg.eigvals``) and the pairs
     ``lambda, 1/lambda``; and the largest ``|Q^-1 Q - I|`` of the closed-form left
-    eigenvectors.
+    eigenvectors. ``n``: a segment index, ``0 <= n < nx``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> bool(max(verify(waves, 100).values()) < 1e-6)
+    True
     """
+    n = check_index("n", n, _waves(waves).segments.mesh.nx)
     t = transfer_matrix(waves.segments, n)
     phi, qf, qb, lam = waves.phi[n], waves.q_forward[n], waves.q_backward[n], waves.lam[n]
     psi_f, psi_b = np.vstack([phi, qf]), np.vstack([phi, qb])

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import check_positions
+from .parameters import check_array, check_index, check_instance, check_positions
 from .segments import stapes_flux
 from .wfe import Waves
 
@@ -34,9 +34,18 @@ __all__ = ["phase_integral", "bm_velocity", "bm_velocity_flux", "stapes_amplitud
 
 
 def phase_integral(x, k) -> np.ndarray:
-    """``int_{x_0}^{x} k dx'`` by the trapezoidal rule on the given points (rad)."""
+    """``int_{x_0}^{x} k dx'`` by the trapezoidal rule on the given points (rad).
+
+    ``x``: finite, strictly increasing positions (m); ``k``: finite wavenumbers (rad/m), one
+    per position.
+
+    Examples
+    --------
+    >>> phase_integral([0.0, 1e-3, 2e-3], [1e3, 1e3, 1e3]).real.tolist()
+    [0.0, 1.0, 2.0]
+    """
     x = check_positions(x)
-    k = np.asarray(k, dtype=complex)
+    k = check_array("k", k, dtype=complex)
     if k.shape != x.shape:
         raise ValueError(f"k must have the shape of x {x.shape}, got {k.shape}")
     if np.any(np.diff(x) <= 0):
@@ -60,10 +69,21 @@ def bm_velocity(x, k, v0: complex = 1.0) -> np.ndarray:
     Returns
     -------
     ndarray of complex, m/s.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 1e-3, 11)
+    >>> v = bm_velocity(x, np.full(11, 1e3 - 100j))  # constant k: a plane wave
+    >>> round(float(abs(v[-1])), 6), round(float(np.exp(-0.1)), 6)
+    (0.904837, 0.904837)
     """
-    k = np.asarray(k, dtype=complex)
-    if not np.all(np.isfinite(k)) or np.any(k == 0):
-        raise ValueError("k must be finite and non-zero")
+    x = check_positions(x)
+    k = check_array("k", k, dtype=complex)
+    if k.shape != x.shape:
+        raise ValueError(f"k must have the shape of x {x.shape}, got {k.shape}")
+    if np.any(k == 0):
+        raise ValueError("k must be finite and non-zero; it contains 0")
+    v0 = complex(check_array("v0", v0, (), dtype=complex))
     return v0 * (k / k[0]) ** 1.5 * np.exp(-1j * phase_integral(x, k))
 
 
@@ -81,7 +101,15 @@ def stapes_amplitudes(waves: Waves) -> np.ndarray:
     The first segment's waves, as in a semi-infinite uniform guide driven at its end by the
     stapes flux ``q_s`` (:func:`cochlea.segments.stapes_flux`): ``sum_j a_j q+_j = q_s``. Returns
     the amplitudes ``a`` (n_face,) of the unit eigenvectors' states at the base face.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> stapes_amplitudes(wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)).shape
+    (6,)
     """
+    check_instance("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
     seg = waves.segments
     q_s = stapes_flux(seg.model, seg.frequency, seg.mesh)
     return np.linalg.solve(waves.q_forward[0], q_s)
@@ -103,7 +131,20 @@ def bm_velocity_flux(waves: Waves, column: int = 0, v0: complex | None = None) -
     Returns
     -------
     ndarray (nx,) of complex, m/s.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe, wfe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
+    >>> res = fe.solve(BoxModel(bm_mass=0.2), 1000.0, mesh)
+    >>> v = bm_velocity_flux(wfe.analyse(res.segments))
+    >>> v.shape, bool(np.all(np.isfinite(v)))
+    ((256,), True)
     """
+    check_instance("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
+    column = check_index("column", column, waves.k.shape[1])
+    if v0 is not None:
+        v0 = complex(check_array("v0", v0, (), dtype=complex))
     u = waves.bm_velocity("forward")[:, column]
     r = _continuous_sqrt(u**2 / waves.norm[:, column])
     if v0 is None:
@@ -116,7 +157,23 @@ def wkb_parameter(x, k) -> np.ndarray:
 
     The WKB solution and the WKB-normalised wave shapes (Eq. 39) are first-order in it; they
     fail where it is not small (at the base, where the slow wave is longer than the cochlea).
+    ``x``: at least 2 finite, strictly increasing positions (m); ``k``: finite, non-zero
+    wavenumbers (rad/m), one per position.
+
+    Examples
+    --------
+    >>> import math
+    >>> x = np.linspace(0.0, 1e-3, 101)
+    >>> eps = wkb_parameter(x, 1e3 * np.exp(x / 1e-3))   # exactly 1 / (2 |k| l)
+    >>> round(float(eps[50]), 3), round(1 / (2 * 1e3 * math.exp(0.5) * 1e-3), 3)
+    (0.303, 0.303)
     """
     x = check_positions(x)
-    k = np.asarray(k, dtype=complex)
+    k = check_array("k", k, dtype=complex)
+    if k.shape != x.shape:
+        raise ValueError(f"k must have the shape of x {x.shape}, got {k.shape}")
+    if len(x) < 2 or np.any(np.diff(x) <= 0):
+        raise ValueError("x must be at least 2 strictly increasing positions")
+    if np.any(k == 0):
+        raise ValueError("k must be finite and non-zero; it contains 0")
     return np.abs(np.gradient(k, x)) / (2 * np.abs(k) ** 2)

@@ -178,12 +178,16 @@ def test_peak_256_vs_512(nx_study):
 
 
 # ---- bad input ----------------------------------------------------------------------------
-@pytest.mark.parametrize("kwargs, name", [
-    ({"nx": 0}, "nx"), ({"nx": 2.5}, "nx"), ({"nz": -1}, "nz"), ({"ny_bm": 0}, "ny_bm"),
-    ({"ny_rest": -1}, "ny_rest"), ({"nx": True}, "nx"),
+@pytest.mark.parametrize("kwargs, error, pattern", [
+    ({"nx": 0}, ValueError, r"nx must be an integer >= 1, got 0"),
+    ({"nx": 2.5}, TypeError, r"nx must be an integer, got float 2\.5"),
+    ({"nz": -1}, ValueError, r"nz must be an integer >= 1, got -1"),
+    ({"ny_bm": 0}, ValueError, r"ny_bm must be an integer >= 1, got 0"),
+    ({"ny_rest": -1}, ValueError, r"ny_rest must be an integer >= 0, got -1"),
+    ({"nx": True}, TypeError, r"nx must be an integer, got bool True"),
 ])
-def test_bad_mesh(kwargs, name):
-    with pytest.raises(ValueError, match=name):
+def test_bad_mesh(kwargs, error, pattern):
+    with pytest.raises(error, match=pattern):
         fe.solve(PAPER, 1000.0, Mesh(**kwargs))
 
 
