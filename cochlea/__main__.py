@@ -119,6 +119,14 @@ def _dpi(value: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: ``python -m cochlea figures OUTDIR [options]``.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["figures", "out", "--only", "3,fig7"])
+    >>> args.only, args.frequency, args.formats
+    (['fig3', 'fig7'], 1000.0, ['png'])
+    """
     parser = _Parser(prog=PROG, description=DESCRIPTION,
                      formatter_class=argparse.RawDescriptionHelpFormatter,
                      epilog="Run 'python -m cochlea figures --help' for the figures, the "
@@ -217,6 +225,25 @@ def _run_figures(args: argparse.Namespace, parser: argparse.ArgumentParser) -> i
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status.
+
+    ``argv``: ``None`` or a list (or tuple) of strings; anything else raises ``TypeError``.
+    Bad arguments exit with status 2 (``SystemExit``), as argparse does.
+
+    Examples
+    --------
+    >>> main(["figures", "out", "--frequency", "-5"])   # one line on stderr, then exit 2
+    Traceback (most recent call last):
+    ...
+    SystemExit: 2
+    >>> main("figures out")
+    Traceback (most recent call last):
+    ...
+    TypeError: argv must be None or a list of strings, got 'figures out'
+    """
+    if argv is not None and (not isinstance(argv, list | tuple)
+                             or not all(isinstance(a, str) for a in argv)):
+        raise TypeError(f"argv must be None or a list of strings, got {argv!r}"[:300])
     parser = build_parser()
     args = parser.parse_args(argv)
     subparser = args.parser

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import dispersion, plotting, wfe
+from .parameters import check_instance, check_real
 from .study import Study
 
 __all__ = ["NAMES", "make", "fig2_data", "fig5_data", "fig6_data", "table1_csv"]
@@ -20,8 +21,26 @@ NAMES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7")
 WAVE_LABELS = [f"wave {i}" for i in range(1, 6)]
 
 
+def _study(study) -> Study:
+    return check_instance("study", study, Study, "a cochlea.Study")
+
+
 def fig2_data(study: Study, case: str = "analytic_reading", order: str = "attenuation"):
-    """``(x, k3, k1d)`` of Fig. 2: roots of Eq. (9) labelled by ``order``, and the 1D root."""
+    """``(x, k3, k1d)`` of Fig. 2: roots of Eq. (9) labelled by ``order``, and the 1D root.
+
+    ``order``: ``"attenuation"`` (least attenuated first at each x) or ``"continuous"``
+    (followed along x); ``case``: a case of the study (:mod:`cochlea.study`).
+
+    Examples
+    --------
+    >>> from cochlea import Study
+    >>> x, k3, k1d = fig2_data(Study())
+    >>> x.shape, k3.shape, k1d.shape
+    ((1401,), (1401, 2), (1401,))
+    """
+    _study(study)
+    if order not in ("attenuation", "continuous"):
+        raise ValueError(f"order must be 'attenuation' or 'continuous', got {order!r}")
     x = np.linspace(0.0, study.model(case).length, 1401)
     k3 = study.analytic_roots(case, x)
     if order == "attenuation":
@@ -35,7 +54,16 @@ def fig5_data(study: Study, case: str = "fe_reading"):
     """``(waves, columns, radial shapes)`` of Fig. 5: the five selected waves.
 
     Each wave's radial BM velocity shape is taken at its place of largest ``Re k``.
+
+    Examples
+    --------
+    >>> from cochlea import Mesh, Study
+    >>> study = Study(mesh=Mesh(nx=320, ny_bm=2, ny_rest=1, nz=1))   # small and fast
+    >>> waves, cols, shapes = fig5_data(study)
+    >>> cols.tolist(), shapes.shape
+    ([0, 1, 2, 3, 5], (17, 5))
     """
+    _study(study)
     w = study.waves(case)
     cols = wfe.select_waves(w)
     radial = w.bm_radial()
@@ -44,14 +72,39 @@ def fig5_data(study: Study, case: str = "fe_reading"):
 
 
 def fig6_data(study: Study, case: str = "fe_reading", x: float = 20e-3):
-    """Pressure shapes ``(n_face, 5)`` of the five waves in the segment nearest ``x`` (m)."""
+    """Pressure shapes ``(n_face, 5)`` of the five waves in the segment nearest ``x`` (m).
+
+    ``x`` within ``[0, L]`` of the case's model.
+
+    Examples
+    --------
+    >>> from cochlea import Mesh, Study
+    >>> study = Study(mesh=Mesh(nx=320, ny_bm=2, ny_rest=1, nz=1))   # small and fast
+    >>> fig6_data(study).shape                     # (2 + 1 + 1) x (1 + 1) face nodes
+    (8, 5)
+    """
+    check_real("x", x, 0.0, _study(study).model(case).length)
     w, cols, _ = fig5_data(study, case)
     n = int(np.argmin(np.abs(w.x - x)))
     return w.phi[n][:, cols]
 
 
 def make(name: str, study: Study):
-    """The figure ``name`` (``"fig1"`` ... ``"fig7"``) computed from ``study``."""
+    """The figure ``name`` (``"fig1"`` ... ``"fig7"``) computed from ``study``.
+
+    Examples
+    --------
+    >>> from cochlea import Study
+    >>> len(make("fig1", Study()).axes)
+    1
+    >>> make("fig8", Study())
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown figure 'fig8'; known: fig1, fig2, fig3, fig4, fig5, fig6, fig7
+    """
+    _study(study)
+    if name not in NAMES:
+        raise ValueError(f"unknown figure {name!r}; known: {', '.join(NAMES)}")
     if name == "fig1":
         return plotting.fig1_box_model()
     if name == "fig2":
@@ -77,7 +130,15 @@ def make(name: str, study: Study):
 
 
 def table1_csv(study: Study) -> str:
-    """Table 1 as CSV text (parameter, symbol, value)."""
+    """Table 1 as CSV text (parameter, symbol, value).
+
+    Examples
+    --------
+    >>> from cochlea import Study
+    >>> table1_csv(Study()).splitlines()[:2]
+    ['parameter,symbol,value', '"Total length","$L$","35 mm"']
+    """
+    _study(study)
     rows = plotting.table1_rows(study.model("analytic"))
     out = ["parameter,symbol,value"]
     out += [",".join('"' + c.replace('"', '""') + '"' for c in row) for row in rows]

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle
 from matplotlib.ticker import NullFormatter
 
-from .parameters import BoxModel
+from .parameters import BoxModel, check_array, check_instance, check_real
 
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
@@ -27,6 +27,47 @@ PALETTE = ["#000000", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#0072B2", "#C
 MM = 1e-3
 
 
+def _positions(name: str, x) -> np.ndarray:
+    x = check_array(name, x, ndim=1)
+    if len(x) == 0:
+        raise ValueError(f"{name} must hold at least one value, got an empty array")
+    return x
+
+
+def _curve(name: str, v, n: int) -> np.ndarray:
+    """A drawn curve: ``n`` numbers (NaN allowed: a gap in the line)."""
+    return check_array(name, v, (n,), dtype=complex, finite=False)
+
+
+def _labels(name: str, labels, n: int | None = None) -> list[str]:
+    if isinstance(labels, str) or not isinstance(labels, list | tuple) \
+            or not all(isinstance(s, str) for s in labels):
+        raise TypeError(f"{name} must be a list or tuple of strings, got {labels!r}")
+    if n is not None and len(labels) != n:
+        raise ValueError(f"{name} must hold {n} labels, got {len(labels)}: {labels!r}")
+    return list(labels)
+
+
+def _pairs(name: str, items, n: int | None) -> list:
+    """``[(values, label), ...]``: curves (``n`` values) or marks (``n=None``: a position)."""
+    if items is None:
+        return []
+    if not isinstance(items, list | tuple):
+        raise TypeError(f"{name} must be a list of (values, label) pairs, got {items!r}")
+    out = []
+    for i, item in enumerate(items):
+        if not isinstance(item, list | tuple) or len(item) != 2 or not isinstance(item[1], str):
+            raise TypeError(f"{name}[{i}] must be a pair (values, label), got {item!r}"[:300])
+        v = (_curve(f"{name}[{i}] values", item[0], n) if n is not None
+             else check_real(f"{name}[{i}] position", item[0]))
+        out.append((v, item[1]))
+    return out
+
+
+def _floor(floor_db) -> float:
+    return check_real("floor_db", floor_db)
+
+
 def _db(v) -> np.ndarray:
     with np.errstate(divide="ignore"):  # an exact zero (e.g. p = 0 at the apex) -> -inf
         return 20 * np.log10(np.abs(v))
@@ -34,8 +75,18 @@ def _db(v) -> np.ndarray:
 
 # ---- Table 1 ----------------------------------------------------------------------------
 def table1_rows(model: BoxModel | None = None, mass_1d: float = 0.3) -> list[tuple[str, str, str]]:
-    """Table 1 as ``(parameter, symbol, value)`` rows, from a :class:`BoxModel` (display units)."""
-    m = BoxModel() if model is None else model
+    """Table 1 as ``(parameter, symbol, value)`` rows, from a :class:`BoxModel` (display units).
+
+    ``model``: a :class:`BoxModel` or ``None`` (Table 1); ``mass_1d``: the 1D BM mass shown,
+    kg/m², > 0.
+
+    Examples
+    --------
+    >>> table1_rows()[0]
+    ('Total length', '$L$', '35 mm')
+    """
+    m = BoxModel() if model is None else check_instance("model", model, BoxModel)
+    check_real("mass_1d", mass_1d, 0.0, open_low=True)
     return [
         ("Total length", "$L$", f"{m.length / MM:g} mm"),
         ("Width of fluid chamber", "$W$", f"{m.width / MM:g} mm"),
@@ -54,7 +105,13 @@ def table1_rows(model: BoxModel | None = None, mass_1d: float = 0.3) -> list[tup
 
 
 def table1_markdown(model: BoxModel | None = None, mass_1d: float = 0.3) -> str:
-    """Table 1 as a Markdown table."""
+    """Table 1 as a Markdown table (arguments as :func:`table1_rows`).
+
+    Examples
+    --------
+    >>> print(table1_markdown().splitlines()[2])
+    | Total length | $L$ | 35 mm |
+    """
     lines = ["| Parameter | Symbol | Assumed value |", "| --- | --- | --- |"]
     lines += [f"| {a} | {b} | {c} |" for a, b, c in table1_rows(model, mass_1d)]
     return "\n".join(lines)
@@ -73,7 +130,13 @@ def _drawing(size, xlim, ylim):
 
 # ---- Fig. 1 -----------------------------------------------------------------------------
 def fig1_box_model() -> Figure:
-    """Fig. 1: the box model, two chambers, the partition with the BM, stapes, helicotrema."""
+    """Fig. 1: the box model, two chambers, the partition with the BM, stapes, helicotrema.
+
+    Examples
+    --------
+    >>> len(fig1_box_model().axes)
+    1
+    """
     fig, ax = _drawing((8, 3.6), (-1.5, 12.5), (-3.2, 3.6))
     ox, oy = 0.9, 0.6   # oblique offset for the depth (y) direction
     length, h = 10.0, 1.6
@@ -131,8 +194,23 @@ def fig1_box_model() -> Figure:
 def fig2_wavenumbers(x, k3, k1d=None, labels=("wave 1", "wave 2"), title=None) -> Figure:
     """Fig. 2: Re and Im of the two forward roots of Eq. (9) vs x; the 1D root dashed.
 
-    ``x`` (m), ``k3`` ``(len(x), 2)`` rad/m, ``k1d`` ``(len(x),)`` rad/m.
+    ``x`` (m), ``k3`` ``(len(x), 2)`` rad/m, ``k1d`` ``(len(x),)`` rad/m or ``None``,
+    ``labels`` two strings, ``title`` a string or ``None``.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 35e-3, 5)
+    >>> fig = fig2_wavenumbers(x, np.ones((5, 2)) * (1e3 - 1e2j), np.ones(5) * 1e3)
+    >>> len(fig.axes)
+    4
     """
+    x = _positions("x", x)
+    k3 = check_array("k3", k3, (len(x), 2), dtype=complex, finite=False)
+    if k1d is not None:
+        k1d = _curve("k1d", k1d, len(x))
+    labels = _labels("labels", labels, 2)
+    if title is not None and not isinstance(title, str):
+        raise TypeError(f"title must be a string or None, got {title!r}")
     fig = Figure(figsize=(8, 5.5), layout="constrained")
     axs = fig.subplots(2, 2, sharex=True)
     xm = np.asarray(x) / MM
@@ -158,8 +236,23 @@ def fig3_response(x, v_fe, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor
                   extra=None) -> Figure:
     """Fig. 3: amplitude (dB) and phase (cycles) of the modal BM velocity vs x.
 
-    ``extra``: optional list of ``(v, label)`` drawn thin (e.g. another reading).
+    ``x`` (m) and each velocity (``v_fe``, ``v_wkb`` or ``None``) one value per position;
+    ``labels`` two strings; ``floor_db`` the lowest level shown, dB. ``extra``: optional list
+    of ``(v, label)`` drawn thin (e.g. another reading).
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 35e-3, 8)
+    >>> len(fig3_response(x, np.exp(-1j * 1e3 * x), np.exp(-1j * 1e3 * x)).axes)
+    2
     """
+    x = _positions("x", x)
+    v_fe = _curve("v_fe", v_fe, len(x))
+    if v_wkb is not None:
+        v_wkb = _curve("v_wkb", v_wkb, len(x))
+    labels = _labels("labels", labels, 2)
+    floor_db = _floor(floor_db)
+    extra = _pairs("extra", extra, len(x))
     fig = Figure(figsize=(8, 5.5), layout="constrained")
     a1, a2 = fig.subplots(2, 1, sharex=True)
     xm = np.asarray(x) / MM
@@ -183,7 +276,24 @@ def fig3_response(x, v_fe, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor
 
 
 def readings_response(x, responses, labels, x_marks=None) -> Figure:
-    """Modal BM velocity amplitude for several readings of the paper on one axis."""
+    """Modal BM velocity amplitude for several readings of the paper on one axis.
+
+    ``responses``: a non-empty list of curves (one value per ``x``), ``labels`` one string
+    each; ``x_marks``: optional ``(position m, label)`` pairs drawn as vertical lines.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 35e-3, 8)
+    >>> fig = readings_response(x, [np.ones(8), 2 * np.ones(8)], ["a", "b"], [(0.02, "place")])
+    >>> len(fig.axes[0].lines)
+    3
+    """
+    x = _positions("x", x)
+    if not isinstance(responses, list | tuple) or not responses:
+        raise TypeError(f"responses must be a non-empty list of curves, got {responses!r}"[:300])
+    responses = [_curve(f"responses[{i}]", v, len(x)) for i, v in enumerate(responses)]
+    labels = _labels("labels", labels, len(responses))
+    x_marks = _pairs("x_marks", x_marks, None)
     fig = Figure(figsize=(8, 3.6), layout="constrained")
     ax = fig.subplots()
     xm = np.asarray(x) / MM
@@ -204,7 +314,13 @@ def readings_response(x, responses, labels, x_marks=None) -> Figure:
 
 # ---- Fig. 4 -----------------------------------------------------------------------------
 def fig4_segment() -> Figure:
-    """Fig. 4: one segment of the WFE model with its left and right faces, p and q."""
+    """Fig. 4: one segment of the WFE model with its left and right faces, p and q.
+
+    Examples
+    --------
+    >>> len(fig4_segment().axes)
+    1
+    """
     fig, ax = _drawing((7, 3.7), (-3.2, 7.2), (-1.45, 4.2))
     ox, oy = 1.2, 0.8
     w, h = 3.0, 2.4
@@ -247,8 +363,23 @@ def fig5_waves(x, k, radial_y, radial_shapes, labels) -> Figure:
     """Fig. 5: (a) Re k and (b) Im k of the selected waves vs x; (c) their radial BM shapes.
 
     ``k`` ``(nx, n)`` rad/m; ``radial_shapes`` ``(n_y, n)`` complex BM velocity across the
-    width at each wave's place of largest Re k (normalised here).
+    width at each wave's place of largest Re k (normalised here); ``x`` (m) and
+    ``radial_y`` (m) positions; ``labels`` one string per column.
+
+    Examples
+    --------
+    >>> x, y = np.linspace(0.0, 35e-3, 8), np.linspace(0.0, 0.3e-3, 5)
+    >>> k = np.ones((8, 2)) * (1e3 - 1e2j)
+    >>> shapes = np.sin(np.pi * y / 0.3e-3)[:, None] * np.ones(2) + 0.1
+    >>> len(fig5_waves(x, k, y, shapes, ["wave 1", "wave 2"]).axes)
+    3
     """
+    x = _positions("x", x)
+    radial_y = _positions("radial_y", radial_y)
+    labels = _labels("labels", labels)
+    k = check_array("k", k, (len(x), len(labels)), dtype=complex, finite=False)
+    radial_shapes = check_array("radial_shapes", radial_shapes, (len(radial_y), len(labels)),
+                                dtype=complex)
     fig = Figure(figsize=(8, 8), layout="constrained")
     a, b, c = fig.subplots(3, 1)
     xm = np.asarray(x) / MM
@@ -279,8 +410,24 @@ def fig5_waves(x, k, radial_y, radial_shapes, labels) -> Figure:
 def fig6_pressures(y_nodes, z_nodes, pressures, labels, bm_width) -> Figure:
     """Fig. 6: each wave's pressure over the cross-section, both chambers (mirror: -p).
 
-    ``pressures`` ``(n_face, n)`` complex, face nodes ordered ``iy * (nz + 1) + iz``.
+    ``pressures`` ``(n_face, n)`` complex, face nodes ordered ``iy * (nz + 1) + iz``;
+    ``y_nodes``, ``z_nodes`` the face's node positions (m); ``labels`` ``n`` strings;
+    ``bm_width`` (m) > 0.
+
+    Examples
+    --------
+    >>> y, z = np.linspace(0.0, 1e-3, 3), np.linspace(0.0, 1e-3, 2)
+    >>> fig = fig6_pressures(y, z, np.arange(1.0, 13.0).reshape(6, 2), ["a", "b"], 0.3e-3)
+    >>> len(fig.axes)                              # two panels and the colour bar
+    3
     """
+    y_nodes, z_nodes = _positions("y_nodes", y_nodes), _positions("z_nodes", z_nodes)
+    labels = _labels("labels", labels)
+    if not labels:
+        raise ValueError("labels must hold at least one label, got none")
+    pressures = check_array("pressures", pressures, (len(y_nodes) * len(z_nodes), len(labels)),
+                            dtype=complex)
+    check_real("bm_width", bm_width, 0.0, open_low=True)
     n = len(labels)
     fig = Figure(figsize=(2.0 * n + 1.0, 4.0), layout="constrained")
     axs = fig.subplots(1, n, sharey=True)
@@ -307,7 +454,24 @@ def fig6_pressures(y_nodes, z_nodes, pressures, labels, bm_width) -> Figure:
 
 # ---- Fig. 7 -----------------------------------------------------------------------------
 def fig7_decomposition(x, contributions, labels, v_wkb, v_fe, floor_db=-80.0) -> Figure:
-    """Fig. 7: each selected wave's contribution, the WKB slow wave and the full FE (dB)."""
+    """Fig. 7: each selected wave's contribution, the WKB slow wave and the full FE (dB).
+
+    ``contributions`` ``(len(x), len(labels))``; ``v_wkb``, ``v_fe`` one value per ``x``.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 35e-3, 8)
+    >>> v = np.exp(-1j * 1e3 * x)
+    >>> fig = fig7_decomposition(x, np.stack([v, v / 10], axis=1), ["1", "2"], v, v)
+    >>> len(fig.axes[0].lines)
+    4
+    """
+    x = _positions("x", x)
+    labels = _labels("labels", labels)
+    contributions = check_array("contributions", contributions, (len(x), len(labels)),
+                                dtype=complex, finite=False)
+    v_wkb, v_fe = _curve("v_wkb", v_wkb, len(x)), _curve("v_fe", v_fe, len(x))
+    floor_db = _floor(floor_db)
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
     xm = np.asarray(x) / MM
@@ -326,7 +490,24 @@ def fig7_decomposition(x, contributions, labels, v_wkb, v_fe, floor_db=-80.0) ->
 
 
 def backward_waves(x, forward, backward_sets, labels) -> Figure:
-    """The forward slow wave and estimates of the backward one, amplitude (dB) vs x."""
+    """The forward slow wave and estimates of the backward one, amplitude (dB) vs x.
+
+    ``forward`` and each of ``backward_sets`` one value per ``x``; ``labels`` one string
+    per backward set.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 35e-3, 8)
+    >>> len(backward_waves(x, np.ones(8), [1e-3 * np.ones(8)], ["plain"]).axes[0].lines)
+    2
+    """
+    x = _positions("x", x)
+    forward = _curve("forward", forward, len(x))
+    if not isinstance(backward_sets, list | tuple):
+        raise TypeError(f"backward_sets must be a list of curves, got {backward_sets!r}"[:300])
+    backward_sets = [_curve(f"backward_sets[{i}]", b, len(x))
+                     for i, b in enumerate(backward_sets)]
+    labels = _labels("labels", labels, len(backward_sets))
     fig = Figure(figsize=(8, 4.0), layout="constrained")
     ax = fig.subplots()
     xm = np.asarray(x) / MM
@@ -344,7 +525,23 @@ def backward_waves(x, forward, backward_sets, labels) -> Figure:
 
 def place_map(frequencies, peaks, places, labels=("FE response peak",
                                                   "natural-frequency place")) -> Figure:
-    """Position of the response peak (and of the natural-frequency place) vs frequency."""
+    """Position of the response peak (and of the natural-frequency place) vs frequency.
+
+    ``frequencies`` (Hz, > 0), ``peaks`` and ``places`` (m): one value each per frequency;
+    ``labels`` two strings.
+
+    Examples
+    --------
+    >>> f = np.array([500.0, 1000.0, 2000.0])
+    >>> len(place_map(f, [0.027, 0.021, 0.016], [0.027, 0.021, 0.016]).axes[0].lines)
+    2
+    """
+    frequencies = _positions("frequencies", frequencies)
+    if np.any(frequencies <= 0):
+        raise ValueError(f"frequencies must be > 0 Hz (a log axis), got {frequencies}")
+    peaks = check_array("peaks", peaks, (len(frequencies),))
+    places = check_array("places", places, (len(frequencies),))
+    labels = _labels("labels", labels, 2)
     fig = Figure(figsize=(6, 4), layout="constrained")
     ax = fig.subplots()
     f = np.asarray(frequencies) / 1e3
@@ -361,7 +558,26 @@ def place_map(frequencies, peaks, places, labels=("FE response peak",
 
 
 def cost_growth(sizes, times, labels, xlabel) -> Figure:
-    """Log-log plot of wall time against problem size for several methods."""
+    """Log-log plot of wall time against problem size for several methods.
+
+    ``sizes`` (> 0) and each of ``times`` (s, > 0) one value per size; ``labels`` one string
+    per method; ``xlabel`` a string.
+
+    Examples
+    --------
+    >>> fig = cost_growth([64, 128], [[0.01, 0.02], [0.1, 0.4]], ["FE", "WFE"], "nx")
+    >>> len(fig.axes[0].lines)
+    2
+    """
+    sizes = _positions("sizes", sizes)
+    if not isinstance(times, list | tuple):
+        raise TypeError(f"times must be a list of timings, one per method, got {times!r}"[:300])
+    times = [check_array(f"times[{i}]", t, (len(sizes),)) for i, t in enumerate(times)]
+    if np.any(sizes <= 0) or any(np.any(t <= 0) for t in times):
+        raise ValueError("sizes and times must be > 0 (a log-log plot)")
+    labels = _labels("labels", labels, len(times))
+    if not isinstance(xlabel, str):
+        raise TypeError(f"xlabel must be a string, got {xlabel!r}")
     fig = Figure(figsize=(6, 4), layout="constrained")
     ax = fig.subplots()
     for i, (t, lab) in enumerate(zip(times, labels, strict=True)):
