@@ -1,30 +1,24 @@
 """Tests of cochlea.decomposition: the FE response split into waves (Sec. IV, Eqs. 33-38)."""
 
 import dataclasses
-import math
 import warnings
 
 import numpy as np
 import pytest
+from models import FE_READING, PAPER, UNIFORM
 
 from cochlea import decomposition, fe, wfe
 from cochlea.fe import FEResult
 from cochlea.mesh import Mesh
-from cochlea.parameters import BoxModel
 
-PAPER = BoxModel(bm_mass=0.2)
-UNIFORM = BoxModel(bm_mass=0.2, length_scale=1e6, omega_base=2 * math.pi * 1300,
-                   damping_ratio=0.2)
 # The same guide, exactly uniform (exp(-x / 1e300) == 1.0: all segments identical) and 8.75 mm
 # long, so that a wave decaying at 1.1-3.2 mm^-1 stays far above round-off along it.
 EXACT = UNIFORM.replace(length_scale=1e300, length=UNIFORM.length / 4)
 
 
 @pytest.fixture(scope="module")
-def paper_case():
-    res = fe.solve(PAPER, 1000.0, Mesh())
-    waves = wfe.analyse(res.segments)
-    return res, waves, decomposition.decompose(res, waves)
+def paper_case(paper_result, paper_waves):
+    return paper_result, paper_waves, decomposition.decompose(paper_result, paper_waves)
 
 
 @pytest.fixture(scope="module")
@@ -144,10 +138,93 @@ def test_invariant_under_eigenvector_scaling(paper_case):
 def test_mismatched_inputs_rejected(paper_case):
     res, _, _ = paper_case
     other = wfe.analyse(PAPER, 2000.0, Mesh())
-    with pytest.raises(ValueError, match="frequency"):
+    with pytest.raises(ValueError, match=r"res and waves must come from the same model, "
+                                         r"frequency and mesh.* 1000\.0 Hz.* 2000\.0 Hz"):
         decomposition.decompose(res, other)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", wfe.AliasingWarning)   # not what is tested here
         coarse = wfe.analyse(PAPER, 1000.0, Mesh(nx=256))
-    with pytest.raises(ValueError, match="mesh"):
+    with pytest.raises(ValueError, match=r"res and waves must come from the same model.*"
+                                         r"Mesh\(nx=512.*Mesh\(nx=256"):
         decomposition.decompose(res, coarse)
+
+
+# ---- pinned paper-case value --------------------------------------------------------------
+def test_pinned_completeness_of_the_book_reading():
+    """Completeness of the book's FE reading (1 kHz, Mesh()): value as of this commit
+    4.4e-13; the bound 1e-10 is round-off times the conditioning of the 90 eigenvectors
+    (cond ~1e3 at most segments), with margin for other BLAS builds."""
+    res = fe.solve(FE_READING, 1000.0, Mesh())
+    assert decomposition.decompose(res).residual() < 1e-10
+
+
+# ---- read-only results --------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def small_case(small_result, small_waves):
+    return decomposition.decompose(small_result, small_waves), \
+        decomposition.wkb_normalise(small_waves)
+
+
+@pytest.mark.parametrize("name", ["x", "forward", "backward", "a_forward", "a_backward",
+                                  "total"])
+def test_decomposition_arrays_are_read_only(small_case, name):
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(small_case[0], name)[0] = 0
+
+
+@pytest.mark.parametrize("name", ["k", "lam", "ratio", "history", "converged"])
+def test_normalisation_arrays_are_read_only(small_case, name):
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(small_case[1], name)[0] = 0
+
+
+def test_wkb_normalise_warns_at_its_iteration_cap(small_waves):
+    # one iteration cannot reach tol = 1e-15: the cap is hit and said
+    with pytest.warns(RuntimeWarning, match=r"did not converge to tol=1e-15 in max_iter=1"):
+        norm = decomposition.wkb_normalise(small_waves, iterate=True, tol=1e-15, max_iter=1)
+    assert norm.history.shape[0] <= 2
+
+
+# ---- bad input to every public function ---------------------------------------------------
+def _bad_calls(res, waves, dec, norm):
+    d = dec
+    return [
+        (lambda: decomposition.decompose(waves), TypeError, r"res must be the FEResult of"),
+        (lambda: decomposition.decompose(res, res), TypeError, r"waves must be the Waves of"),
+        (lambda: decomposition.decompose_wkb(res, waves, norm=dec), TypeError,
+         r"norm must be the WKBNormalisation of"),
+        (lambda: decomposition.decompose_wkb(None), TypeError, r"res must be the FEResult"),
+        (lambda: decomposition.wkb_normalise(res), TypeError, r"waves must be the Waves of"),
+        (lambda: decomposition.wkb_normalise(waves, iterate=1), TypeError,
+         r"iterate must be True or False, got int"),
+        (lambda: decomposition.wkb_normalise(waves, tol=0.0), ValueError,
+         r"tol must be > 0\.0, got 0\.0"),
+        (lambda: decomposition.wkb_normalise(waves, tol=float("nan")), ValueError,
+         r"tol must be a finite real number, got nan"),
+        (lambda: decomposition.wkb_normalise(waves, max_iter=0), ValueError,
+         r"max_iter must be an integer >= 1, got 0"),
+        (lambda: decomposition.wkb_normalise(waves, max_iter=None), TypeError,
+         r"max_iter must be an integer, got NoneType"),
+        (lambda: d.backward_level((10e-3, 5e-3)), ValueError, r"window must have low < high"),
+        (lambda: d.backward_level(5e-3), TypeError, r"window must be a pair \(low, high\)"),
+        (lambda: d.backward_level((40e-3, 50e-3)), ValueError,
+         r"window must hold at least one segment centre"),
+        (lambda: d.backward_level((5e-3, 10e-3), column=6), ValueError,
+         r"column must be an integer in \[0, 5\], got 6"),
+        (lambda: decomposition.Decomposition(x=d.x, forward=d.forward[:-1], backward=d.backward,
+                                             a_forward=d.a_forward, a_backward=d.a_backward,
+                                             total=d.total), ValueError,
+         r"forward must have shape \(256, 6\) .*got \(255, 6\)"),
+        (lambda: decomposition.WKBNormalisation(k=norm.k, lam=norm.lam[:-1], ratio=norm.ratio,
+                                                history=norm.history,
+                                                converged=norm.converged), ValueError,
+         r"k, lam and ratio must have one shape"),
+    ]
+
+
+@pytest.mark.parametrize("case", range(16))
+def test_bad_input_names_the_argument(small_result, small_waves, small_case, case):
+    dec, norm = small_case
+    call, error, pattern = _bad_calls(small_result, small_waves, dec, norm)[case]
+    with pytest.raises(error, match=pattern):
+        call()

@@ -5,29 +5,11 @@ import math
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
+from models import FE_READING, PAPER, RIGID, SMALL
 
 from cochlea import fe, segments
 from cochlea.mesh import Mesh
 from cochlea.parameters import BoxModel
-
-PAPER = BoxModel(bm_mass=0.2)  # the paper's FE plate mass (Sec. III a)
-# An effectively rigid BM: natural frequency 1 GHz everywhere (length_scale >> L). Its
-# compliance 2/s adds ~1e-7 of the fluid's compressibility H / (rho c^2): negligible.
-RIGID = BoxModel(bm_mass=0.2, omega_base=2 * math.pi * 1e9, length_scale=1e6)
-
-
-@pytest.fixture(scope="module")
-def paper_result():
-    return fe.solve(PAPER, 1000.0, Mesh())
-
-
-def _peak(x, v):
-    """Position (m) and level (dB) of the maximum of |v|, by a parabola through 3 points in dB."""
-    y = 20 * np.log10(np.abs(v))
-    i = int(np.argmax(y))
-    y0, y1, y2 = y[i - 1], y[i], y[i + 1]
-    shift = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
-    return x[i] + shift * (x[1] - x[0]), y1 - 0.25 * (y0 - y2) * shift
 
 
 def _at(x, xs, v):
@@ -105,28 +87,24 @@ def test_rigid_bm_plane_wave_second_order():
 def test_passivity_and_power_balance(paper_result):
     """Power from the stapes = power dissipated in the BM (the fluid is lossless).
 
-    Plate: A w = -2 S p with A = D K (1 + i eta) - w^2 m M (segments). The force on the
-    plate is -2 S p, the pressures of both chambers (p and its mirror -p) acting together,
-    so the time-averaged power into slice n is (1/2) Re[(i w w)^H (-2 S p)] =
-    (1/2) Re[-i w w^H A w] = (w eta / 2) D(n) w^H K w >= 0.
-    Stapes: the modelled chamber receives (1/2) Re(sum_i conj(V_s) p_i int N_i dS); the
-    mirror chamber, with pressure -p and velocity -V_s at its window, receives the same.
-    The plate is fed by both chambers, so: 2 * (one chamber's input) = sum_n P_n.
-    (Discretely: Im(p^H D~ p) = Im(p^H q_s) with the BM part of Im(p^H D~ p) equal to
-    (rho w^2 / 2) eta sum D w^H K w, and Im(p^H q_s) = rho w Re(area . p_0).)
+    Plate: A w = -2 S p with A = D K (1 + i eta) - w^2 m M (segments), so the time-averaged
+    power into slice n is (1/2) Re[-i w w^H A w] = (w eta / 2) D(n) w^H K w >= 0: every
+    slice is passive. fe.power_balance sums these and compares them with the power the
+    stapes puts into both chambers (the modelled one and its mirror image).
     """
     res = paper_result
     seg = res.segments
     sl, _, _ = segments.plate_modes(PAPER, seg.mesh)
-    omega, eta = seg.omega, 2 * PAPER.damping_ratio
     k_n = seg.bending_stiffness[:, None, None] * sl.stiffness[None]          # K(n), N/m
-    a_w = np.einsum("nij,nj->ni", k_n * (1 + 1j * eta), res.w)
-    p_slice = 0.5 * omega * np.einsum("ni,ni->n", res.w.conj(), a_w).imag
-    assert np.all(p_slice >= 0)  # passivity of every slice (exact sign, no tolerance)
-    area = segments.cross_section(PAPER, seg.mesh).face_area
-    p_in_one_chamber = 0.5 * np.real(np.conj(1.0) * (area @ res.pressure[0]))
+    energy = np.einsum("ni,nij,nj->n", res.w.conj(), k_n, res.w).real
+    assert np.all(energy >= 0)  # passivity of every slice (exact sign, no tolerance)
+    p_in, p_diss = fe.power_balance(res)
+    assert p_in > 0
+    # the dissipation is the slices' sum, (w eta / 2) sum D(n) w^H K w; round-off
+    eta = 2 * PAPER.damping_ratio
+    assert p_diss == pytest.approx(0.5 * seg.omega * eta * energy.sum(), rel=1e-12)
     # Discrete identity of the solved system: round-off (observed 2e-12).
-    assert 2 * p_in_one_chamber == pytest.approx(p_slice.sum(), rel=1e-6)
+    assert p_in == pytest.approx(p_diss, rel=1e-6)
 
 
 def test_results_finite(paper_result):
@@ -169,8 +147,8 @@ def test_convergence_in_nx_apical_of_peak(nx_study):
 
 
 def test_peak_256_vs_512(nx_study):
-    x256, db256 = _peak(nx_study[256].x, nx_study[256].v_bm)
-    x512, db512 = _peak(nx_study[512].x, nx_study[512].v_bm)
+    x256, db256 = fe.peak(nx_study[256].x, nx_study[256].v_bm)
+    x512, db512 = fe.peak(nx_study[512].x, nx_study[512].v_bm)
     # Paper: 256 elements give results "very similar" to 512. 0.2 mm ~ 1.5 elements of the
     # 256 mesh; 0.5 dB. Observed 0.001 mm and 0.02 dB.
     assert abs(x256 - x512) < 0.2e-3
@@ -193,14 +171,14 @@ def test_bad_mesh(kwargs, error, pattern):
 
 def test_mesh_without_rest_of_width():
     # ny_rest = 0 needs the BM to span the chamber (B = W); here B < W.
-    with pytest.raises(ValueError, match="ny_rest"):
+    with pytest.raises(ValueError, match=r"ny_rest must be >= 1 when the BM is narrower"):
         fe.solve(PAPER, 1000.0, Mesh(nx=16, ny_rest=0))
 
 
 @pytest.mark.parametrize("frequency", [0.0, -1.0, float("nan"), float("inf")])
 def test_bad_frequency(frequency):
-    with pytest.raises(ValueError, match="frequency"):
-        fe.solve(PAPER, frequency, Mesh(nx=16))
+    with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
+        fe.solve(PAPER, frequency, SMALL)
 
 
 def test_segments_take_no_other_frequency():
@@ -237,3 +215,91 @@ def test_peak_place_follows_the_exponential_map():
     # the ends break the translation symmetry only slightly)
     assert np.ptp(offsets) < 0.05e-3
     assert 0 < offsets.mean() < 1e-3
+
+
+# ---- pinned paper-case values -------------------------------------------------------------
+@pytest.fixture(scope="module")
+def reading_result():
+    return fe.solve(FE_READING, 1000.0, Mesh())
+
+
+def test_pinned_fe_peak_of_the_book_reading(reading_result):
+    """The FE peak of the book's FE figures (plate mass 0.2, stiffness from 0.2 + the grid's
+    added mass, 1 kHz, Mesh()), so that ``pytest tests/`` catches drift without the book.
+
+    Values as of this commit (20.563 mm, 19.561 dB); 1e-6 relative: round-off across BLAS
+    and LAPACK builds (the solve is backward stable; observed repeatability ~1e-12).
+    """
+    x_peak, level = fe.peak(reading_result.x, reading_result.v_bm)
+    assert x_peak == pytest.approx(0.02056297473381387, rel=1e-6)
+    assert level == pytest.approx(19.560927992716298, rel=1e-6)
+
+
+# ---- peak ---------------------------------------------------------------------------------
+def test_peak_exact_for_a_parabola_in_db():
+    x = np.linspace(0.0, 1.0, 21)
+    # 20 log10 |v| = 40 - 20 (x - 0.4321)^2 / 0.01: the parabola through 3 samples is exact
+    v = 10 ** (2 - (x - 0.4321) ** 2 / 0.01)
+    x_peak, level = fe.peak(x, v)
+    assert x_peak == pytest.approx(0.4321, rel=1e-12)   # round-off
+    assert level == pytest.approx(40.0, rel=1e-12)
+
+
+def test_peak_at_an_end_is_the_sample():
+    x = np.linspace(0.0, 1.0, 5)
+    assert fe.peak(x, np.exp(-x)) == (0.0, 0.0)
+
+
+# ---- read-only results --------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["x", "v_bm", "pressure", "w"])
+def test_result_arrays_are_read_only(small_result, name):
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(small_result, name)[0] = 0
+
+
+def test_result_copies_writable_caller_arrays(small_result):
+    # a caller's writable array is copied, not frozen in place: it stays the caller's
+    v = np.array(small_result.v_bm)
+    res = fe.FEResult(x=small_result.x, v_bm=v, pressure=small_result.pressure,
+                      w=small_result.w, segments=small_result.segments)
+    assert v.flags.writeable and not res.v_bm.flags.writeable
+    v[0] = 0
+    assert res.v_bm[0] == small_result.v_bm[0]
+    assert res.x is small_result.x   # an already read-only array is kept, not copied
+
+
+# ---- bad input to every public function ---------------------------------------------------
+def _bad_calls(seg, res):
+    diag, upper = fe.face_blocks(seg)
+    rhs = np.ones((len(diag), diag.shape[1]))
+    x = np.linspace(0.0, 1.0, 5)
+    return [
+        (lambda: fe.solve(PAPER, "1000"), TypeError, r"frequency must be a real number in Hz"),
+        (lambda: fe.solve(PAPER, True), TypeError, r"frequency must be a real number in Hz"),
+        (lambda: fe.solve(PAPER, 1000.0, "mesh"), TypeError, r"mesh must be a Mesh, got str"),
+        (lambda: fe.system_matrix(PAPER), TypeError, r"seg must be the Segments of"),
+        (lambda: fe.face_blocks(None), TypeError, r"seg must be the Segments of"),
+        (lambda: fe.block_tridiagonal_solve(diag, upper, rhs[:-1]), ValueError,
+         r"diag must have shape \(255, 6, 6\), got shape \(256, 6, 6\)"),
+        (lambda: fe.block_tridiagonal_solve(diag, upper[:-1], rhs), ValueError,
+         r"upper must have shape \(255, 6, 6\)"),
+        (lambda: fe.block_tridiagonal_solve(diag, upper, "rhs"), TypeError,
+         r"rhs must be a numeric array, got str"),
+        (lambda: fe.peak(x, np.ones(4)), ValueError, r"v must have shape \(5,\), got shape \(4,\)"),
+        (lambda: fe.peak(x[::-1], np.ones(5)), ValueError, r"x must be strictly increasing"),
+        (lambda: fe.peak(x, np.zeros(5)), ValueError, r"v must hold at least one non-zero"),
+        (lambda: fe.peak(x, [1, np.nan, 1, 1, 1]), ValueError, r"v must be finite"),
+        (lambda: fe.peak([[0.0]], [1.0]), ValueError, r"x must be a 1D array"),
+        (lambda: fe.power_balance(seg), TypeError, r"res must be the FEResult of cochlea\.fe"),
+        (lambda: fe.FEResult(x=res.x, v_bm=res.v_bm[:-1], pressure=res.pressure, w=res.w,
+                             segments=seg), ValueError, r"v_bm must have shape \(256,\)"),
+        (lambda: fe.FEResult(x=res.x, v_bm=res.v_bm, pressure=res.pressure, w=res.w,
+                             segments=None), TypeError, r"segments must be the Segments of"),
+    ]
+
+
+@pytest.mark.parametrize("case", range(16))
+def test_bad_input_names_the_argument(small_segments, small_result, case):
+    call, error, pattern = _bad_calls(small_segments, small_result)[case]
+    with pytest.raises(error, match=pattern):
+        call()

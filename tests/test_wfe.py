@@ -1,29 +1,15 @@
 """Tests of cochlea.wfe: the wave finite element method of Sec. III b (Eqs. 26-32)."""
 
 import math
-import warnings
 
 import numpy as np
 import pytest
 import scipy.linalg
+from models import FE_READING, PAPER, RIGID, SMALL, UNIFORM
 from scipy.optimize import linear_sum_assignment
 
 from cochlea import fe, segments, wfe
 from cochlea.mesh import Mesh
-from cochlea.parameters import BoxModel
-
-PAPER = BoxModel(bm_mass=0.2)
-RIGID = BoxModel(bm_mass=0.2, omega_base=2 * math.pi * 1e9, length_scale=1e6)
-# A uniform (x-independent) damped guide: w_n = 2 pi 1.3 kHz everywhere, zeta = 0.2.
-UNIFORM = BoxModel(bm_mass=0.2, length_scale=1e6, omega_base=2 * math.pi * 1300,
-                   damping_ratio=0.2)
-
-
-@pytest.fixture(scope="module")
-def paper_waves():
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", wfe.AliasingWarning)  # the paper's mesh resolves k
-        return wfe.analyse(PAPER, 1000.0, Mesh())
 
 
 def _dense(seg, n):
@@ -31,13 +17,6 @@ def _dense(seg, n):
     d = seg.fluid.astype(complex)
     d[np.ix_(seg.bm_index, seg.bm_index)] += seg.bm[n]
     return d
-
-
-def _transfer(d, nf):
-    """T(n) of Eq. 30, formed explicitly."""
-    ll, lr, rl, rr = d[:nf, :nf], d[:nf, nf:], d[nf:, :nf], d[nf:, nf:]
-    lr_inv = np.linalg.inv(lr)
-    return np.block([[-lr_inv @ ll, lr_inv], [-rl + rr @ lr_inv @ ll, -rr @ lr_inv]])
 
 
 SEGS = [0, 150, 300, 511]
@@ -70,8 +49,7 @@ def test_segments_dense(paper_waves):
 @pytest.mark.parametrize("n", SEGS)
 def test_eigen_residuals_explicit_transfer_matrix(paper_waves, n):
     w = paper_waves
-    nf = w.segments.mesh.n_face
-    t = _transfer(_dense(w.segments, n), nf)
+    t = wfe.transfer_matrix(w.segments, n)
     for q, lam in ((w.q_forward[n], w.lam[n]), (w.q_backward[n], 1 / w.lam[n])):
         psi = np.vstack([w.phi[n], q])
         res = (np.linalg.norm(t @ psi - psi * lam, axis=0)
@@ -85,8 +63,7 @@ def test_eigen_residuals_explicit_transfer_matrix(paper_waves, n):
 @pytest.mark.parametrize("n", SEGS)
 def test_eigenvalues_pair_lambda_and_inverse(paper_waves, n):
     w = paper_waves
-    nf = w.segments.mesh.n_face
-    t = _transfer(_dense(w.segments, n), nf)
+    t = wfe.transfer_matrix(w.segments, n)
     theirs = np.linalg.eigvals(t)
     ours = np.concatenate([w.lam[n], 1 / w.lam[n]])
     # One-to-one matching (assignment on relative distance), then compare.
@@ -101,7 +78,7 @@ def test_eigenvalues_pair_lambda_and_inverse(paper_waves, n):
 def test_transfer_matrix_symplectic(paper_waves, n):
     # T^T J T = J: why the eigenvalues come in pairs lambda, 1/lambda (reciprocity).
     nf = paper_waves.segments.mesh.n_face
-    t = _transfer(_dense(paper_waves.segments, n), nf)
+    t = wfe.transfer_matrix(paper_waves.segments, n)
     j = np.block([[np.zeros((nf, nf)), np.eye(nf)], [-np.eye(nf), np.zeros((nf, nf))]])
     # round-off relative to |T|^2 (~1.6e12): observed 1e-8 absolute
     assert np.abs(t.T @ j @ t - j).max() < 1e-12 * np.linalg.norm(t, 2) ** 2
@@ -214,12 +191,96 @@ def test_aliasing_warning_on_coarse_mesh():
 
 @pytest.mark.parametrize("frequency", [0.0, -1.0, float("nan")])
 def test_bad_frequency(frequency):
-    with pytest.raises(ValueError, match="frequency"):
-        wfe.analyse(PAPER, frequency, Mesh(nx=16))
+    with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
+        wfe.analyse(PAPER, frequency, SMALL)
 
 
 def test_bad_mesh():
-    with pytest.raises(ValueError, match="ny_rest"):
+    with pytest.raises(ValueError, match=r"ny_rest must be >= 1 when the BM is narrower"):
         wfe.analyse(PAPER, 1000.0, Mesh(nx=16, ny_rest=0))
-    with pytest.raises(ValueError, match="nx"):
+    with pytest.raises(ValueError, match=r"nx must be an integer >= 1, got 0"):
         wfe.analyse(PAPER, 1000.0, Mesh(nx=0))
+
+
+def test_verify_matches_the_explicit_checks(paper_waves):
+    # wfe.verify packages the checks above for one segment; same bounds (round-off of the
+    # ill-conditioned explicit T, see test_eigen_residuals_explicit_transfer_matrix)
+    out = wfe.verify(paper_waves, 300)
+    assert out["forward_residual"] < 1e-8 and out["backward_residual"] < 1e-8
+    assert out["eigenvalue_mismatch"] < 1e-6 and out["left_right_identity"] < 1e-8
+
+
+# ---- pinned paper-case value --------------------------------------------------------------
+def test_pinned_slow_wave_largest_re_k():
+    """The tracked slow wave's largest Re k for the book's FE reading (1 kHz, Mesh()).
+
+    Value as of this commit (19.842 1/mm); 1e-6 relative: round-off across BLAS/LAPACK
+    builds (zgeev on 45 x 45 blocks; observed repeatability ~1e-13).
+    """
+    waves = wfe.analyse(FE_READING, 1000.0, Mesh())
+    assert waves.k[:, 0].real.max() == pytest.approx(19841.858032691172, rel=1e-6)
+
+
+# ---- read-only results --------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["x", "k", "lam", "phi", "q_forward", "q_backward", "norm"])
+def test_waves_arrays_are_read_only(small_waves, name):
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(small_waves, name)[0] = 0
+
+
+@pytest.mark.parametrize("name", ["x", "fluid", "bm_index", "bm", "recovery", "modal",
+                                  "radial_y", "radial", "bending_stiffness"])
+def test_segments_arrays_are_read_only(small_segments, name):
+    with pytest.raises(ValueError, match="read-only"):
+        getattr(small_segments, name)[0] = 0
+
+
+# ---- bad input to every public function ---------------------------------------------------
+def _bad_calls(seg, waves):
+    nf = seg.mesh.n_face
+    return [
+        (lambda: wfe.analyse(PAPER, 1000.0, SMALL, track="yes"), TypeError,
+         r"track must be True or False, got str"),
+        (lambda: wfe.analyse("model", 1000.0), TypeError, r"model must be a BoxModel or the"),
+        (lambda: wfe.face_blocks(PAPER), TypeError, r"seg must be the Segments of"),
+        (lambda: wfe.transfer_matrix(seg, -1), ValueError,
+         r"n must be an integer in \[0, 255\], got -1"),
+        (lambda: wfe.transfer_matrix(seg, 256), ValueError,
+         r"n must be an integer in \[0, 255\], got 256"),
+        (lambda: wfe.transfer_matrix(seg, 1.0), TypeError, r"n must be an integer, got float"),
+        (lambda: wfe.transfer_matrix(waves, 0), TypeError, r"seg must be the Segments of"),
+        (lambda: wfe.verify(waves, -1), ValueError, r"n must be an integer in \[0, 255\]"),
+        (lambda: wfe.verify(waves, 256), ValueError, r"n must be an integer in \[0, 255\]"),
+        (lambda: wfe.verify(seg, 0), TypeError, r"waves must be the Waves of cochlea\.wfe"),
+        (lambda: wfe.radial_bending_fraction(waves, 0), ValueError,
+         r"order must be an integer >= 1, got 0"),
+        (lambda: wfe.radial_bending_fraction(waves, True), TypeError,
+         r"order must be an integer, got bool"),
+        (lambda: wfe.select_waves(waves, n_least=0), ValueError,
+         r"n_least must be an integer in \[1, 5\], got 0"),
+        (lambda: wfe.select_waves(waves, threshold=1.5), ValueError,
+         r"threshold must be <= 1\.0, got 1\.5"),
+        (lambda: wfe.select_waves(None), TypeError, r"waves must be the Waves of"),
+        (lambda: waves.bm_velocity("sideways"), ValueError,
+         r"which must be 'forward' or 'backward', got 'sideways'"),
+        (lambda: waves.bm_radial(None), ValueError, r"which must be 'forward' or 'backward'"),
+        (lambda: waves.amplitudes(np.ones((256, nf - 1)), np.ones((256, nf))), ValueError,
+         r"p must have shape \(256, 6\), got shape \(256, 5\)"),
+        (lambda: waves.amplitudes(np.ones((256, nf)), None), TypeError,
+         r"q must be a numeric array, got NoneType"),
+        (lambda: wfe.Waves(x=waves.x, k=waves.k[:-1], lam=waves.lam, phi=waves.phi,
+                           q_forward=waves.q_forward, q_backward=waves.q_backward,
+                           norm=waves.norm, segments=seg), ValueError,
+         r"k must have shape \(256, 6\)"),
+        (lambda: wfe.Waves(x=waves.x, k=waves.k, lam=waves.lam, phi=waves.phi,
+                           q_forward=waves.q_forward, q_backward=waves.q_backward,
+                           norm=waves.norm, segments="seg"), TypeError,
+         r"segments must be the Segments of"),
+    ]
+
+
+@pytest.mark.parametrize("case", range(21))
+def test_bad_input_names_the_argument(small_segments, small_waves, case):
+    call, error, pattern = _bad_calls(small_segments, small_waves)[case]
+    with pytest.raises(error, match=pattern):
+        call()
