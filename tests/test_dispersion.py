@@ -48,7 +48,7 @@ def test_small_a_b_limit_is_1d(frequency):
 
 
 def test_b_zero_rejected_by_3d():
-    with pytest.raises(ValueError, match="b"):
+    with pytest.raises(ValueError, match=r"b must be > 0 for the 3D dispersion"):
         dispersion.wavenumbers_3d(BoxModel(b=0.0), [0.0], 1e3)
 
 
@@ -134,18 +134,62 @@ def test_wave1_close_to_1d_basal():
 @pytest.mark.parametrize("frequency", [0.0, -1.0, float("nan"), float("inf")])
 def test_bad_frequency(frequency):
     m = BoxModel()
-    with pytest.raises(ValueError, match="frequency"):
+    with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
         dispersion.wavenumber_1d(m, [0.0], frequency)
-    with pytest.raises(ValueError, match="frequency"):
+    with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
         dispersion.wavenumbers_3d(m, [0.0], frequency)
 
 
 @pytest.mark.parametrize("x", [[-1e-3], [36e-3], [0.0, float("nan")], [float("inf")]])
 def test_bad_positions(x):
     m = BoxModel()
-    with pytest.raises(ValueError, match="x"):
+    pattern = r"x must (lie in \[0, 0\.035\] m|be finite)"
+    with pytest.raises(ValueError, match=pattern):
         dispersion.wavenumber_1d(m, x, 1e3)
-    with pytest.raises(ValueError, match="x"):
+    with pytest.raises(ValueError, match=pattern):
         dispersion.wavenumbers_3d(m, x, 1e3)
-    with pytest.raises(ValueError, match="x"):
+    with pytest.raises(ValueError, match=pattern):
         dispersion.quartic_roots(m, x, 1e3)
+    with pytest.raises(ValueError, match=pattern):
+        dispersion.eq9_residual(m, x, 1e3, np.ones((len(x), 2)))
+
+
+M = BoxModel()
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: dispersion.fluid_impedance_1d(M, [0.0, 1e3], 1e3), ValueError,
+     r"k must be non-zero"),
+    (lambda: dispersion.fluid_impedance_1d(M, [np.nan], 1e3), ValueError, r"k must be finite"),
+    (lambda: dispersion.fluid_impedance_1d(M, "k", 1e3), TypeError,
+     r"k must be a numeric array, got str"),
+    (lambda: dispersion.fluid_impedance_1d(None, 1e3, 1e3), TypeError,
+     r"model must be a BoxModel, got NoneType"),
+    (lambda: dispersion.fluid_impedance_3d(M, 1e3, -1.0), ValueError,
+     r"frequency must be finite and > 0 Hz"),
+    (lambda: dispersion.fluid_impedance_3d(M, 0.0, 1e3), ValueError, r"k must be non-zero"),
+    (lambda: dispersion.wavenumber_1d("model", [0.0], 1e3), TypeError,
+     r"model must be a BoxModel, got str"),
+    (lambda: dispersion.wavenumber_1d(M, [0.0], True), TypeError,
+     r"frequency must be a real number in Hz, got bool"),
+    (lambda: dispersion.wavenumber_high_frequency(1.0), TypeError,
+     r"model must be a BoxModel, got float"),
+    (lambda: dispersion.quartic_roots(M, [0.0], "1e3"), TypeError,
+     r"frequency must be a real number in Hz, got str"),
+    (lambda: dispersion.wavenumbers_3d(M, [0.0], 1e3, n_track=1), ValueError,
+     r"n_track must be an integer >= 2, got 1"),
+    (lambda: dispersion.wavenumbers_3d(M, [0.0], 1e3, n_track=400.5), TypeError,
+     r"n_track must be an integer, got float"),
+    (lambda: dispersion.eq9_residual(M, [0.0, 1e-3], 1e3, np.ones((3, 2))), ValueError,
+     r"k must have len\(x\) = 2 rows"),
+    (lambda: dispersion.eq9_residual(M, [0.0], 1e3, [np.inf]), ValueError,
+     r"k must be finite"),
+    (lambda: dispersion.added_mass_exact(M, n_terms=0), ValueError,
+     r"n_terms must be an integer >= 1, got 0"),
+    (lambda: dispersion.added_mass_exact(M, n_terms=1e4), TypeError,
+     r"n_terms must be an integer, got float"),
+    (lambda: dispersion.added_mass_exact([M]), TypeError, r"model must be a BoxModel, got list"),
+])
+def test_bad_input_names_the_argument(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()

@@ -167,6 +167,7 @@ def test_slice_modal_projection_of_radial_mode_is_half(nx):
 
 
 @pytest.mark.parametrize("nx", [64, 256, 512])
+@pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
 def test_slice_sine_mode_has_the_model_natural_frequency(nx):
     """The x-uniform sine mode of every slice vibrates at w_n(x) of Eq. 11, on any mesh.
 
@@ -177,9 +178,9 @@ def test_slice_sine_mode_has_the_model_natural_frequency(nx):
     sl, _, _ = segments.plate_modes(model, mesh)
     u = _sine_mode(model, mesh, sl)
     rq = (u @ sl.stiffness @ u) / (u @ sl.mass @ u)
-    x = mesh.x_centres(model)
-    bending = model.stiffness(x) / segments.radial_eigenvalue(sl)  # as segment_stiffness
-    freq = np.sqrt(bending * rq / model.bm_mass)
+    seg = segments.segment_stiffness(model, 1000.0, mesh)
+    x = seg.x
+    freq = np.sqrt(seg.bending_stiffness * rq / model.bm_mass)
     # Tolerance 1e-3 relative in frequency: four times the y-discretisation error of the
     # sine (2.6e-4) -- the BM map w_n(x) of Eq. 11 should not depend on the x-mesh more.
     np.testing.assert_allclose(freq, model.natural_frequency(x), rtol=1e-3)
@@ -198,3 +199,36 @@ def test_slice_lowest_mode_is_radial_on_the_paper_mesh():
     assert kappa[0] == pytest.approx(segments.radial_eigenvalue(sl), rel=2e-3)
     with pytest.warns(segments.PlateWarning, match="spurious mode"):
         segments.segment_stiffness(model, 1000.0, Mesh(nx=64))
+
+
+# ---- bad input ----------------------------------------------------------------------------
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: elements.linear_1d(0.0), ValueError, r"length must be > 0\.0, got 0\.0"),
+    (lambda: elements.linear_1d("1"), TypeError, r"length must be a finite real number"),
+    (lambda: elements.assemble_1d([0.0]), ValueError,
+     r"nodes must be at least 2 strictly increasing positions"),
+    (lambda: elements.assemble_1d([0.0, 1.0, 1.0]), ValueError,
+     r"nodes must be at least 2 strictly increasing positions"),
+    (lambda: elements.assemble_1d([[0.0, 1.0]]), ValueError, r"nodes must be a 1D array"),
+    (lambda: elements.hexahedron(1.0, -1.0, 1.0), ValueError, r"hy must be > 0\.0, got -1\.0"),
+    (lambda: elements.hexahedron(1.0, 1.0, np.nan), ValueError,
+     r"hz must be a finite real number, got nan"),
+    (lambda: elements.hexahedron_quadrature(True, 1.0, 1.0), TypeError,
+     r"hx must be a finite real number, got bool"),
+    (lambda: elements.acm_shape(0.5, 0.5, 1.0, 1.0, ds=4), ValueError,
+     r"ds must be an integer in \[0, 3\], got 4"),
+    (lambda: elements.acm_shape(0.5, 0.5, 1.0, 0.0), ValueError, r"by must be > 0\.0"),
+    (lambda: elements.acm_shape("s", 0.5, 1.0, 1.0), TypeError, r"s must be a real array"),
+    (lambda: elements.acm_plate(1.0, 1.0, poisson=0.6), ValueError,
+     r"poisson must be <= 0\.5, got 0\.6"),
+    (lambda: elements.acm_plate(1.0, 1.0, poisson=-1.0), ValueError,
+     r"poisson must be > -1\.0, got -1\.0"),
+    (lambda: elements.bm_slice(1e-4, 3e-4, 0), ValueError,
+     r"n_elements must be an integer >= 1, got 0"),
+    (lambda: elements.bm_slice(1e-4, 3e-4, 4, n_radial=2.0), TypeError,
+     r"n_radial must be an integer, got float"),
+    (lambda: elements.bm_slice(-1e-4, 3e-4, 4), ValueError, r"length must be > 0\.0"),
+])
+def test_bad_input_names_the_argument(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()

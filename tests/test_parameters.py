@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from cochlea import parameters
 from cochlea.parameters import BoxModel
 
 # Round-off of a handful of float operations on O(1) quantities.
@@ -111,23 +112,23 @@ def test_bm_impedance_eq10(stiffness_mass):
     ("stiffness_mass", -0.3),
 ])
 def test_bad_field_raises_naming_it(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"{field} must be "):
         BoxModel(**{field: value})
 
 
 def test_bm_wider_than_chamber_raises():
-    with pytest.raises(ValueError, match="bm_width"):
+    with pytest.raises(ValueError, match=r"bm_width must not exceed the chamber width"):
         BoxModel(bm_width=2e-3)
 
 
 @pytest.mark.parametrize("frequency", [0.0, -1.0, float("nan")])
 def test_bm_impedance_bad_frequency(frequency):
-    with pytest.raises(ValueError, match="frequency"):
+    with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
         BoxModel().bm_impedance([0.0, 1e-3], frequency)
 
 
 def test_replace_revalidates():
-    with pytest.raises(ValueError, match="bm_mass"):
+    with pytest.raises(ValueError, match=r"bm_mass must be > 0\.0, got -0\.2"):
         BoxModel().replace(bm_mass=-0.2)
     assert BoxModel().replace(bm_mass=0.2).bm_mass == 0.2
 
@@ -138,3 +139,87 @@ def test_frozen():
         m.length = 1.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.bm_mass = 0.2
+
+
+# ---- bad input: every field, every check ------------------------------------------------
+FIELDS = ["length", "width", "height", "bm_width", "length_scale", "omega_base", "bm_mass",
+          "stiffness_mass", "damping_ratio", "a", "b", "rho", "sound_speed"]
+
+
+@pytest.mark.parametrize("field", FIELDS)
+@pytest.mark.parametrize("bad", [True, "1", None, 1j])
+def test_field_of_wrong_type_raises_type_error(field, bad):
+    if field == "stiffness_mass" and bad is None:
+        pytest.skip("None is stiffness_mass's default (= bm_mass)")
+    with pytest.raises(TypeError, match=rf"{field} must be a finite real number, got"):
+        BoxModel(**{field: bad})
+
+
+@pytest.mark.parametrize("field", FIELDS)
+def test_field_not_finite_raises(field):
+    with pytest.raises(ValueError, match=rf"{field} must be a finite real number, got nan"):
+        BoxModel(**{field: float("nan")})
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: BoxModel().stiffness([0.0, 0.04]), ValueError, r"x must lie in \[0, 0\.035\] m"),
+    (lambda: BoxModel().damping(-1e-3), ValueError, r"x must lie in \[0, 0\.035\] m"),
+    (lambda: BoxModel().natural_frequency("x"), TypeError, r"x must be a real array, got str"),
+    (lambda: BoxModel().bm_impedance([np.nan], 1e3), ValueError, r"x must be finite"),
+    (lambda: BoxModel().bm_impedance([0.0], "1e3"), TypeError,
+     r"frequency must be a real number in Hz, got str"),
+    (lambda: BoxModel().characteristic_place(30e3), ValueError,
+     r"frequency must lie within the natural-frequency map, \[134\.759, 20000\] Hz"),
+    (lambda: BoxModel().characteristic_place(100.0), ValueError,
+     r"frequency must lie within the natural-frequency map"),
+    (lambda: BoxModel().characteristic_place(True), TypeError, r"frequency must be a real"),
+], ids=["stiffness-x", "damping-x", "natural_frequency-x", "bm_impedance-x",
+        "bm_impedance-frequency", "place-above-base", "place-below-apex", "place-bool"])
+def test_methods_reject_bad_input(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()
+
+
+def test_characteristic_place_spans_the_cochlea():
+    m = BoxModel()
+    f_base = m.omega_base / (2 * math.pi)
+    # the ends of the map: exactly 0 and L (clipped round-off)
+    assert m.characteristic_place(f_base) == 0.0
+    assert m.characteristic_place(f_base * math.exp(-m.length / m.length_scale)) == \
+        pytest.approx(m.length, rel=1e-12)
+
+
+def test_scalar_position_gives_a_scalar():
+    assert np.shape(BoxModel().stiffness(0.01)) == ()
+    assert BoxModel().stiffness([0.01]).shape == (1,)
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: parameters.check_real("tol", "1"), TypeError, r"tol must be a finite real number"),
+    (lambda: parameters.check_real("tol", -1.0, 0.0), ValueError, r"tol must be >= 0\.0, got"),
+    (lambda: parameters.check_real("p", 0.6, high=0.5), ValueError, r"p must be <= 0\.5, got"),
+    (lambda: parameters.check_integer("n", np.int64(-1), 0), ValueError,
+     r"n must be an integer >= 0, got np\.int64\(-1\)"),
+    (lambda: parameters.check_integer("n", True), TypeError, r"n must be an integer, got bool"),
+    (lambda: parameters.check_index("n", 5, 5), ValueError, r"n must be an integer in \[0, 4\]"),
+    (lambda: parameters.check_instance("mesh", 3, BoxModel), TypeError,
+     r"mesh must be a BoxModel, got int 3"),
+    (lambda: parameters.check_array("v", [[1.0], [1.0, 2.0]]), TypeError,
+     r"v must be a real array, got"),
+    (lambda: parameters.check_array("v", [1 + 1j]), TypeError,
+     r"v must be a real array, got an array of complex128"),
+    (lambda: parameters.check_array("v", [True]), TypeError, r"v must be a real array"),
+    (lambda: parameters.check_array("v", [1.0, np.inf]), ValueError, r"v must be finite"),
+    (lambda: parameters.check_array("v", np.ones(3), ndim=2), ValueError,
+     r"v must be a 2D array, got shape \(3,\)"),
+    (lambda: parameters.check_frequency(float("inf")), ValueError,
+     r"frequency must be finite and > 0 Hz, got inf"),
+    (lambda: parameters.check_positions([]), ValueError, r"x must hold at least one position"),
+    (lambda: parameters.check_positions(np.ones((2, 2))), ValueError,
+     r"x must be a scalar or a 1D array"),
+], ids=["real-type", "real-low", "real-high", "int-low", "int-bool", "index", "instance",
+        "array-ragged", "array-complex", "array-bool", "array-inf", "array-ndim",
+        "frequency-inf", "positions-empty", "positions-2d"])
+def test_shared_checks(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()

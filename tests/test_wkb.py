@@ -1,19 +1,14 @@
 """Tests of cochlea.wkb: the WKB response of one wave (1D law and the WFE flux law)."""
 
-import math
 
 import numpy as np
 import pytest
+from models import UNIFORM
 from scipy.special import hankel2
 
 from cochlea import fe, wfe, wkb
 from cochlea.mesh import Mesh
-from cochlea.parameters import BoxModel
 from cochlea.segments import stapes_flux
-
-# A uniform (x-independent) damped guide: w_n = 2 pi 1.3 kHz everywhere, zeta = 0.2.
-UNIFORM = BoxModel(bm_mass=0.2, length_scale=1e6, omega_base=2 * math.pi * 1300,
-                   damping_ratio=0.2)
 
 
 def test_constant_k_is_a_plane_wave():
@@ -64,18 +59,44 @@ def test_1d_law_error_falls_with_slower_variation():
     assert errors[0] > errors[1] > errors[2]
 
 
-def test_bad_input():
-    x = np.linspace(0, 1e-3, 5)
-    with pytest.raises(ValueError, match="shape"):
-        wkb.bm_velocity(x, np.ones(4) * (1e3 - 1j))
-    with pytest.raises(ValueError, match="increasing"):
-        wkb.bm_velocity(x[::-1], np.ones(5) * (1e3 - 1j))
-    with pytest.raises(ValueError, match="k"):
-        wkb.bm_velocity(x, np.zeros(5))
-    with pytest.raises(ValueError, match="k"):
-        wkb.bm_velocity(x, np.array([1, 1, np.nan, 1, 1]) * (1e3 - 1j))
-    with pytest.raises(ValueError, match="x"):
-        wkb.bm_velocity([0.0, np.nan, 1e-3], np.ones(3) * (1e3 - 1j))
+X5 = np.linspace(0, 1e-3, 5)
+K5 = np.ones(5) * (1e3 - 1j)
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: wkb.bm_velocity(X5, K5[:4]), ValueError,
+     r"k must have the shape of x \(5,\), got \(4,\)"),
+    (lambda: wkb.bm_velocity(X5[::-1], K5), ValueError, r"x must be strictly increasing"),
+    (lambda: wkb.bm_velocity(X5, np.zeros(5)), ValueError, r"k must be finite and non-zero"),
+    (lambda: wkb.bm_velocity(X5, [1, 1, np.nan, 1, 1]), ValueError, r"k must be finite"),
+    (lambda: wkb.bm_velocity([0.0, np.nan, 1e-3], K5[:3]), ValueError, r"x must be finite"),
+    (lambda: wkb.bm_velocity(X5, K5, v0="1"), TypeError, r"v0 must be a numeric array"),
+    (lambda: wkb.bm_velocity(X5, K5, v0=[1.0, 2.0]), ValueError, r"v0 must have shape \(\)"),
+    (lambda: wkb.phase_integral(X5, "k"), TypeError, r"k must be a numeric array, got str"),
+    (lambda: wkb.phase_integral(X5, K5[:3]), ValueError, r"k must have the shape of x"),
+    (lambda: wkb.wkb_parameter(X5[:1], K5[:1]), ValueError,
+     r"x must be at least 2 strictly increasing positions"),
+    (lambda: wkb.wkb_parameter(X5, K5[:4]), ValueError, r"k must have the shape of x"),
+    (lambda: wkb.wkb_parameter(X5, np.zeros(5)), ValueError, r"k must be finite and non-zero"),
+    (lambda: wkb.stapes_amplitudes(None), TypeError, r"waves must be the Waves of"),
+    (lambda: wkb.bm_velocity_flux("waves"), TypeError, r"waves must be the Waves of"),
+], ids=["shape", "increasing", "zero-k", "nan-k", "nan-x", "v0-type", "v0-shape",
+        "phase-k-type", "phase-k-shape", "eps-short", "eps-shape", "eps-zero", "stapes",
+        "flux-waves"])
+def test_bad_input(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()
+
+
+@pytest.mark.parametrize("column, v0, error, pattern", [
+    (-1, None, ValueError, r"column must be an integer in \[0, 5\], got -1"),
+    (6, None, ValueError, r"column must be an integer in \[0, 5\], got 6"),
+    (0.0, None, TypeError, r"column must be an integer, got float"),
+    (0, float("nan"), ValueError, r"v0 must be finite"),
+])
+def test_bm_velocity_flux_bad_input(small_waves, column, v0, error, pattern):
+    with pytest.raises(error, match=pattern):
+        wkb.bm_velocity_flux(small_waves, column, v0)
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,74 @@
+"""Tests of cochlea.plotting: each drawing function draws, and rejects bad input."""
+
+import numpy as np
+import pytest
+
+from cochlea import BoxModel, plotting
+
+X = np.linspace(0.0, 35e-3, 8)
+V = np.exp(-1j * 1e3 * X)
+
+
+def test_table1_rows_follow_the_model():
+    rows = plotting.table1_rows(BoxModel(length=30e-3))
+    assert rows[0] == ("Total length", "$L$", "30 mm")
+    assert len(plotting.table1_markdown().splitlines()) == 14   # header, rule, 12 rows
+
+
+def test_zero_response_is_drawn_as_minus_infinity():
+    # p = 0 exactly at the apex gives -inf dB: drawn (a gap), not an error
+    v = V.copy()
+    v[-1] = 0
+    assert len(plotting.fig3_response(X, v).axes) == 2
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: plotting.table1_rows("model"), TypeError, r"model must be a BoxModel, got str"),
+    (lambda: plotting.table1_markdown(mass_1d=0.0), ValueError, r"mass_1d must be > 0\.0"),
+    (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 3))), ValueError,
+     r"k3 must have shape \(8, 2\), got shape \(8, 3\)"),
+    (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 2)), np.ones(7)), ValueError,
+     r"k1d must have shape \(8,\), got shape \(7,\)"),
+    (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 2)), title=3), TypeError,
+     r"title must be a string or None"),
+    (lambda: plotting.fig2_wavenumbers([np.nan], np.ones((1, 2))), ValueError,
+     r"x must be finite"),
+    (lambda: plotting.fig3_response(X, V[:-1]), ValueError, r"v_fe must have shape \(8,\)"),
+    (lambda: plotting.fig3_response(X, V, labels="FE"), TypeError,
+     r"labels must be a list or tuple of strings"),
+    (lambda: plotting.fig3_response(X, V, floor_db=None), TypeError,
+     r"floor_db must be a finite real number"),
+    (lambda: plotting.fig3_response(X, V, extra=[(V[:3], "x")]), ValueError,
+     r"extra\[0\] values must have shape \(8,\)"),
+    (lambda: plotting.readings_response(X, [], []), TypeError,
+     r"responses must be a non-empty list of curves"),
+    (lambda: plotting.readings_response(X, [V], ["a", "b"]), ValueError,
+     r"labels must hold 1 labels, got 2"),
+    (lambda: plotting.readings_response(X, [V], ["a"], x_marks=[(0.02,)]), TypeError,
+     r"x_marks\[0\] must be a pair \(values, label\)"),
+    (lambda: plotting.fig5_waves(X, np.ones((8, 2)), X[:3], np.ones((3, 1)), ["a", "b"]),
+     ValueError, r"radial_shapes must have shape \(3, 2\)"),
+    (lambda: plotting.fig6_pressures(X[:2], X[:2], np.ones((5, 1)), ["a"], 0.3e-3), ValueError,
+     r"pressures must have shape \(4, 1\)"),
+    (lambda: plotting.fig6_pressures(X[:2], X[:2], np.ones((4, 1)), ["a"], -1.0), ValueError,
+     r"bm_width must be > 0\.0"),
+    (lambda: plotting.fig7_decomposition(X, np.ones((8, 2)), ["a"], V, V), ValueError,
+     r"contributions must have shape \(8, 1\)"),
+    (lambda: plotting.fig7_decomposition(X, np.ones((8, 1)), ["a"], V, V[:2]), ValueError,
+     r"v_fe must have shape \(8,\)"),
+    (lambda: plotting.backward_waves(X, V, V, ["a"]), TypeError,
+     r"backward_sets must be a list of curves"),
+    (lambda: plotting.place_map([0.0, 1e3], [0.02, 0.01], [0.02, 0.01]), ValueError,
+     r"frequencies must be > 0 Hz"),
+    (lambda: plotting.place_map([5e2, 1e3], [0.02], [0.02, 0.01]), ValueError,
+     r"peaks must have shape \(2,\)"),
+    (lambda: plotting.cost_growth([64, 128], [[0.1, 0.2]], ["a", "b"], "nx"), ValueError,
+     r"labels must hold 1 labels, got 2"),
+    (lambda: plotting.cost_growth([64, 128], [[0.1, 0.0]], ["a"], "nx"), ValueError,
+     r"sizes and times must be > 0"),
+    (lambda: plotting.cost_growth([64, 128], [[0.1, 0.2]], ["a"], None), TypeError,
+     r"xlabel must be a string"),
+])
+def test_bad_input_names_the_argument(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()
