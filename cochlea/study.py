@@ -74,8 +74,6 @@ class Study:
     _log: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if isinstance(self.frequency, bool):
-            raise ValueError(f"frequency must be a real number in Hz, got {self.frequency!r}")
         object.__setattr__(self, "frequency", check_frequency(self.frequency))
         if not isinstance(self.mesh, Mesh):
             raise TypeError(f"mesh must be a cochlea.Mesh, got {type(self.mesh).__name__}")

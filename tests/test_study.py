@@ -26,8 +26,8 @@ def test_study_is_frozen_and_keys_its_cache():
 
 @pytest.mark.parametrize("kwargs, error, match", [
     (dict(frequency=-1.0), ValueError, "frequency must be finite and > 0"),
-    (dict(frequency=True), ValueError, "frequency must be a real number"),
-    (dict(frequency="1k"), ValueError, "frequency must be a real number"),
+    (dict(frequency=True), TypeError, "frequency must be a real number"),
+    (dict(frequency="1k"), TypeError, "frequency must be a real number"),
     (dict(mesh="fine"), TypeError, "mesh must be a cochlea.Mesh"),
 ])
 def test_bad_study(kwargs, error, match):
