@@ -81,9 +81,12 @@ def growth(nxs=(256, 512, 1024, 2048, 4096), sections=((4, 4, 4), (8, 8, 8), (16
     out = {"nx": [], "section": []}
     wfe_nxs = (nxs if wfe_too else ()) if wfe_nxs is None else wfe_nxs
     with warnings.catch_warnings():
-        # nx = 256 is coarser than the BM plate's elements are wide: PlateWarning, harmless
-        # for timing (segments.radial_eigenvalue explains why the calibration holds)
+        # nx = 256 is coarser than the BM plate's elements are wide (PlateWarning) and has
+        # too few segments per wavelength where the slow wave is shortest (AliasingWarning):
+        # both are about accuracy, which the timings here do not use (the WFE chapter
+        # explains both warnings)
         warnings.simplefilter("ignore", segments.PlateWarning)
+        warnings.simplefilter("ignore", wfe.AliasingWarning)
         for nx in nxs:
             mesh = Mesh(nx=nx)
             row = {"nx": nx, "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m), repeat)}
