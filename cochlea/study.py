@@ -172,16 +172,18 @@ class Study:
         return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), 0))
 
     def damping_threshold(self, case="fe_reading", method: str = "wfe",
-                          mesh: Mesh | None = None) -> float:
+                          mesh: Mesh | None = None, bracket=None) -> float:
         """The damping ratio at which wave 1's apical Im k crosses wave 2's (bisection).
 
         Bisection to a bracket of 0.002, within the paper's stated precision (0.14 to two
-        decimals); the bracket [0.1, 0.3] for the WFE and [0.05, 0.3] analytically. The WFE
-        evaluations go through this study's cache (the case's own damping is not recomputed).
+        decimals); the starting ``bracket`` is by default [0.1, 0.3] for the WFE and
+        [0.05, 0.3] analytically (a narrower one, if it holds the sign change, costs fewer
+        WFE analyses; ``ValueError`` if it does not). The WFE evaluations go through this
+        study's cache (the case's own damping is not recomputed).
         """
         kind = "analytic" if method == "analytic" else "fe"
         kind, reading = self.case(case, kind)
-        key = ("zeta", kind, reading, method, mesh or self.mesh)
+        key = ("zeta", kind, reading, method, mesh or self.mesh, bracket)
         if method == "analytic":
             return self._get(key, lambda: sweeps.damping_threshold(
                 self.model((kind, reading)), self.frequency, None, "analytic",
@@ -195,7 +197,8 @@ class Study:
             k = self.waves((kind, reading), mesh, **changes).k[-1]
             return float(k[0].imag - k[1].imag)
 
-        return self._get(key, lambda: sweeps.bisect(gap, 0.1, 0.3, 2e-3).value)
+        low, high = (0.1, 0.3) if bracket is None else bracket
+        return self._get(key, lambda: sweeps.bisect(gap, low, high, 2e-3).value)
 
     def exceptional_point(self, case="fe_reading", mesh: Mesh | None = None,
                           start=None) -> sweeps.ExceptionalPoint:
