@@ -1,4 +1,5 @@
-"""``python -m cochlea figures``: the files it writes, and its one-line errors.
+"""``python -m cochlea figures``: the files it writes, and its one-line errors; and the
+``cochlea`` console script, the same command.
 
 The command runs in a subprocess, as a user runs it: one full run at the paper's frequency
 (png and pdf, about 7 s), one small run at another frequency, and the argument errors,
@@ -176,3 +177,20 @@ def test_outdir_not_writable(tmp_path):
         _assert_one_line_error(run_cli("figures", str(target / "sub")), "OUTDIR")
     finally:
         (tmp_path / "locked").chmod(0o700)
+
+
+def test_console_script_help_matches_python_m():
+    """The ``cochlea`` console script (``[project.scripts]``) is the same command."""
+    script = Path(sys.executable).parent / "cochlea"
+    if not script.is_file():
+        pytest.fail(f"{script} is missing: reinstall the package (`make venv`, or "
+                    "`pip install --no-build-isolation --no-deps -e .`)", pytrace=False)
+    env = dict(os.environ, MPLBACKEND="Agg")
+    result = subprocess.run([str(script), "--help"], cwd=ROOT, env=env, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
+    module = run_cli("--help")
+    assert module.returncode == 0, module.stderr
+    assert result.stdout == module.stdout
+    assert "figures" in result.stdout
