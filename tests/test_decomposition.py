@@ -20,6 +20,12 @@ UNIFORM = BoxModel(bm_mass=0.2, length_scale=1e6, omega_base=2 * math.pi * 1300,
 EXACT = UNIFORM.replace(length_scale=1e300, length=UNIFORM.length / 4)
 
 
+# Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
+# there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
+# (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+
+
 @pytest.fixture(scope="module")
 def paper_case():
     res = fe.solve(PAPER, 1000.0, Mesh())
@@ -71,6 +77,7 @@ def test_uniform_guide_evanescent_waves_decay_at_their_rates(uniform_case):
         assert slope == pytest.approx(expected, rel=1e-2)
 
 
+@COARSE
 def test_two_known_waves_recovered_by_amplitudes():
     waves = wfe.analyse(EXACT, 1000.0, Mesh(nx=64))
     nx, m = waves.k.shape
@@ -91,6 +98,7 @@ def test_two_known_waves_recovered_by_amplitudes():
     assert np.abs(ab - want_b).max() < 1e-8 * scale
 
 
+@COARSE
 def test_two_wave_field_through_decompose():
     """A field made of one forward and one backward wave of a uniform guide, decomposed."""
     mesh = Mesh(nx=64)
@@ -141,6 +149,7 @@ def test_invariant_under_eigenvector_scaling(paper_case):
                                atol=1e-14 * np.abs(dec.a_forward).max())
 
 
+@COARSE
 def test_mismatched_inputs_rejected(paper_case):
     res, _, _ = paper_case
     other = wfe.analyse(PAPER, 2000.0, Mesh())

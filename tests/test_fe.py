@@ -16,6 +16,12 @@ PAPER = BoxModel(bm_mass=0.2)  # the paper's FE plate mass (Sec. III a)
 RIGID = BoxModel(bm_mass=0.2, omega_base=2 * math.pi * 1e9, length_scale=1e6)
 
 
+# Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
+# there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
+# (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+
+
 @pytest.fixture(scope="module")
 def paper_result():
     return fe.solve(PAPER, 1000.0, Mesh())
@@ -35,6 +41,7 @@ def _at(x, xs, v):
 
 
 # ---- algebra ------------------------------------------------------------------------------
+@COARSE
 def test_system_matrix_complex_symmetric():
     seg = segments.segment_stiffness(PAPER, 1000.0, Mesh(nx=64))
     a = fe.system_matrix(seg)
@@ -43,6 +50,7 @@ def test_system_matrix_complex_symmetric():
     assert spla.norm(a - a.T) / spla.norm(a) < 1e-12
 
 
+@COARSE
 def test_block_tridiagonal_solve_equals_sparse_lu():
     seg = segments.segment_stiffness(PAPER, 1000.0, Mesh(nx=64))
     a = fe.system_matrix(seg)
@@ -80,6 +88,7 @@ def test_block_tridiagonal_solve_random_system():
 
 
 # ---- rigid BM: a plane wave in a duct -----------------------------------------------------
+@COARSE
 def test_rigid_bm_plane_wave_second_order():
     """p(x) = i w rho / (k0 cos k0 L) sin(k0 (L - x)), p(L) = 0, p'(0) = -i w rho V_s."""
     f = 20e3  # k0 L = 2.93: away from the duct resonances (k0 L = pi/2: 10.7 kHz; 3pi/2: 32 kHz)
@@ -145,6 +154,7 @@ def nx_study():
     return out
 
 
+@COARSE
 def test_convergence_in_nx_basal(nx_study):
     # Positions on faces of the coarsest mesh (multiples of L/128), so that every mesh's
     # linear interpolation between element centres is a midpoint rule with a smooth O(Delta^2)
@@ -158,6 +168,7 @@ def test_convergence_in_nx_basal(nx_study):
     assert np.all(d[1] / d[2] >= 3), d[1] / d[2]
 
 
+@COARSE
 def test_convergence_in_nx_apical_of_peak(nx_study):
     # At 20 mm (3.5 mm apical of the peak) the slow wave has Im k ~ -13 mm^-1: a decay length
     # of 0.08 mm, below the element length for nx <= 256 (0.14 mm). Asymptotic convergence
@@ -168,6 +179,7 @@ def test_convergence_in_nx_apical_of_peak(nx_study):
     assert np.all(d[0] / d[1] >= 3) and np.all(d[1] / d[2] >= 3), (d[0] / d[1], d[1] / d[2])
 
 
+@COARSE
 def test_peak_256_vs_512(nx_study):
     x256, db256 = _peak(nx_study[256].x, nx_study[256].v_bm)
     x512, db512 = _peak(nx_study[512].x, nx_study[512].v_bm)
@@ -199,6 +211,7 @@ def test_bad_frequency(frequency):
         fe.solve(PAPER, frequency, Mesh(nx=16))
 
 
+@COARSE
 def test_segments_from_another_frequency_rejected():
     # solve(model, frequency, segments=...) must not silently solve at another frequency
     # than the one asked for ("validate at the boundary").

@@ -19,6 +19,12 @@ UNIFORM = BoxModel(bm_mass=0.2, length_scale=1e6, omega_base=2 * math.pi * 1300,
                    damping_ratio=0.2)
 
 
+# Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
+# there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
+# (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+
+
 @pytest.fixture(scope="module")
 def paper_waves():
     with warnings.catch_warnings():
@@ -123,6 +129,7 @@ def test_left_eigenvectors_give_unit_amplitudes(paper_waves):
 
 
 # ---- rigid BM: the cut-off duct modes -----------------------------------------------------
+@COARSE
 def test_rigid_bm_duct_modes_second_order():
     f = 20e3
     omega = 2 * math.pi * f
@@ -170,6 +177,7 @@ def test_uniform_guide_slow_wave_second_order():
     assert abs(k1024 / k[0] - 1) < 1e-6  # only the 1e-8 x-variation of w_n (l = 1e6 m) differs
 
 
+@COARSE
 @pytest.mark.parametrize("nx", [256, 512])
 def test_uniform_guide_fe_decays_at_wfe_k(nx):
     k_wfe, waves = _slow_k(UNIFORM, nx)
@@ -205,6 +213,7 @@ def test_slow_wave_tracking_continuous(paper_waves):
 
 
 # ---- warnings and input -------------------------------------------------------------------
+@COARSE
 def test_aliasing_warning_on_coarse_mesh():
     # nx = 16: Delta = 2.2 mm, so |Re k| Delta > pi/2 already for Re k > 0.7 mm^-1; the slow
     # wave's Re k exceeds 1 mm^-1 beyond ~15 mm (Fig. 5).
