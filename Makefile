@@ -1,7 +1,8 @@
 # Build and test cochlea-wfe and its book.
 #
 #   make book    build the HTML book into book/_build/html (warnings are errors)
-#   make test    run the test suite (tests/, incl. every chapter as a notebook)
+#   make test    build the book if it is not up to date, then run the test suite (tests/);
+#                every chapter is executed once, by the build (see environment-notes.md)
 #   make lint    ruff
 #   make bench   run benchmarks/run.py, if present
 #   make lab     open the chapters in JupyterLab (if installed)
@@ -18,6 +19,8 @@ BIN    := $(VENV)/bin
 REQS   := requirements/book.txt
 STAMP  := $(VENV)/.installed
 PIP    := $(BIN)/python -m pip --disable-pip-version-check
+# tests/book_build.py: the one book build (and its freshness stamp) of `book` and `test`.
+BUILD_BOOK := $(BIN)/python tests/book_build.py
 # --all: re-read and so re-execute every chapter on every build, so the book always matches
 # the code and every page's warnings count. `make book BOOKFLAGS=` builds incrementally.
 BOOKFLAGS ?= --all
@@ -44,11 +47,13 @@ $(STAMP): pyproject.toml $(REQS)
 	@touch $@
 
 book: $(STAMP)
-	$(BIN)/jupyter-book build book --warningiserror --keep-going $(BOOKFLAGS)
-	@echo "The book is in book/_build/html/index.html"
+	$(BUILD_BOOK) $(BOOKFLAGS)
 
+# The book first (unless its last build is a successful build of the current sources), so
+# that every chapter is executed once: the notebook and browser tests check that build.
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BUILD_BOOK) --if-stale --quiet
+	$(BIN)/python -m pytest $(PYTESTFLAGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

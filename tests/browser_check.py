@@ -312,7 +312,7 @@ def serve(directory: Path):
 # ---- the book -----------------------------------------------------------------------------
 def toc_pages(book: Path = BOOK) -> list[str]:
     """The pages of ``_toc.yml`` in order (names without suffix)."""
-    from test_notebooks import toc_files  # the one toc reader (tests/ is on sys.path)
+    from book_build import toc_files  # the one toc reader (tests/ is on sys.path)
 
     toc = yaml.safe_load((book / "_toc.yml").read_text(encoding="utf-8"))
     return [re.sub(r"\.(md|ipynb)$", "", f) for f in toc_files(toc)]

@@ -1,10 +1,11 @@
 """The built book as a reader sees it: every page opened in a real (headless) Chromium.
 
-Uses ``book/_build/html`` when it is newer than every chapter (``book/*.md``), the book's
-``_toc.yml``/``_config.yml`` and every ``cochlea/*.py``; otherwise builds the book first
-(``jupyter-book build book --warningiserror --keep-going --all``, a few minutes). Installs
-Debian's ``chromium`` with apt-get when ``/usr/bin/chromium`` is missing, and skips, with
-the reason, only when there is no apt-get to install it with.
+Uses the build in ``book/_build`` when it is up to date (``tests/book_build.py`` judges
+that, for ``tests/test_notebooks.py`` too; ``make test`` builds the book first when it is
+not); otherwise builds it first, with the same command as ``make book``.
+
+Installs Debian's ``chromium`` with apt-get when ``/usr/bin/chromium`` is missing, and
+skips, with the reason, only when there is no apt-get to install it with.
 
 Each check is its own test and reports a list of ``page: problem`` lines. The browser work
 (``tests/browser_check.py``) is done once for all of them. A screenshot of every page
@@ -18,36 +19,14 @@ import fcntl
 import os
 import shutil
 import subprocess
-import sys
-import time
-from pathlib import Path
 
+import book_build
 import browser_check as bc
 import pytest
 
 ROOT = bc.ROOT
-BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 5 min)
+BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 2 min)
 APT_TIMEOUT = 900
-
-
-def _sources() -> list[Path]:
-    book = bc.BOOK
-    return [*book.glob("*.md"), book / "_toc.yml", book / "_config.yml",
-            *(ROOT / "cochlea").glob("*.py")]
-
-
-def _stale_reason() -> str | None:
-    """Why the built book cannot be used as it is, or None if it is up to date."""
-    built = [bc.HTML / f"{page}.html" for page in bc.toc_pages()]
-    missing = [p.name for p in built if not p.is_file()]
-    if missing:
-        return f"book/_build/html lacks {', '.join(missing)}"
-    oldest = min(p.stat().st_mtime for p in built)
-    newer = [p for p in _sources() if p.is_file() and p.stat().st_mtime >= oldest]
-    if newer:
-        names = ", ".join(str(p.relative_to(ROOT)) for p in newer[:5])
-        return f"{names}{' ...' if len(newer) > 5 else ''} changed since the last build"
-    return None
 
 
 @contextlib.contextmanager
@@ -63,30 +42,12 @@ def _lock():
 
 
 def _build_book(reason: str) -> None:
-    venv_bin = Path(sys.executable).parent
-    jb = venv_bin / "jupyter-book"
-    if not jb.exists():
-        jb = ROOT / ".venv" / "bin" / "jupyter-book"
-    env = dict(os.environ, JUPYTER_PREFER_ENV_PATH="1", PATH=f"{jb.parent}:{os.environ['PATH']}")
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        env.setdefault(var, "1")
-    log = bc.HTML.parent / "browser-check-build.log"
-    cmd = [str(jb), "build", "book", "--warningiserror", "--keep-going", "--all"]
-    print(f"building the book ({reason}): {' '.join(cmd)} > {log}", file=sys.stderr)
-    t0 = time.monotonic()
-    with open(log, "w") as fh:
-        try:
-            r = subprocess.run(cmd, cwd=ROOT, env=env, stdout=fh, stderr=subprocess.STDOUT,
-                               timeout=BUILD_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            pytest.fail(f"the book build took over {BUILD_TIMEOUT} s; log: {log}",
-                        pytrace=False)
-    if r.returncode != 0:
-        lines = log.read_text(errors="replace").splitlines()
-        bad = [ln for ln in lines if "WARNING" in ln or "ERROR" in ln or "Error" in ln]
-        pytest.fail(f"the book build failed (exit {r.returncode}, "
-                    f"{time.monotonic() - t0:.0f} s); log: {log}\n" + "\n".join(bad[:20]),
-                    pytrace=False)
+    result = book_build.build(echo=False, timeout=BUILD_TIMEOUT)
+    log = result.log.relative_to(ROOT)
+    if result.returncode != 0:
+        pytest.fail(f"the book was out of date ({reason}) and its build failed (exit "
+                    f"{result.returncode}, {result.seconds:.0f} s); log: {log}\n"
+                    + "\n".join(result.problems()), pytrace=False)
 
 
 @pytest.fixture(scope="session")
@@ -115,7 +76,7 @@ def chromium() -> str:
 def reports(chromium):
     """One browser pass over the whole book (built first if it is out of date)."""
     with _lock():
-        reason = _stale_reason()
+        reason = book_build.stale_reason()
         if reason:
             _build_book(reason)
         return bc.check_site(bc.HTML, bc.SCREENSHOTS, chromium)

@@ -1,17 +1,22 @@
-"""Execute every chapter of the book as a notebook.
+"""Every chapter of the book executes without an error.
 
 The chapters are the files listed in ``book/_toc.yml``, in its order; each becomes one test
-whose id is the chapter's name. A chapter is read with jupytext and run with nbclient on
-the ``python3`` kernel, with the working directory ``book/`` (as in the book build), so a
-chapter that fails here also fails ``make book``. Pages that are not notebooks (no
-kernelspec in their front matter, such as the API reference and the bibliography) or have
-no code cells are skipped.
+whose id is the chapter's name. Pages that are not notebooks (no kernelspec in their front
+matter, such as the API reference and the bibliography) or have no code cells are skipped.
+
+When ``book/_build`` holds an up-to-date, successful build (``tests/book_build.py`` judges
+that; ``make test`` builds the book first when it does not), a chapter is not run again:
+its test checks the notebook that MyST-NB executed during the build,
+``book/_build/jupyter_execute/<chapter>.ipynb`` (its code cells are the source's, each was
+executed, none has an error output). Otherwise the chapter is read with jupytext and run
+with nbclient on the ``python3`` kernel, with the working directory ``book/`` (as in the
+book build), so a chapter that fails here also fails ``make book``.
 
 A failing cell fails the test with one line, ``chapter, cell N: ErrorName: message``
 (N counts the chapter's code cells from 1), followed by where that cell is in the source.
 
-Each test starts its own kernel and writes no files of its own, so the tests can run in
-parallel (e.g. with pytest-xdist).
+Each test starts its own kernel (or reads its own notebook) and writes no files of its own,
+so the tests can run in parallel (e.g. with pytest-xdist).
 """
 
 from __future__ import annotations
@@ -20,37 +25,21 @@ import os
 import re
 from pathlib import Path
 
+import book_build
 import jupytext
 import nbformat
 import pytest
 import yaml
+from book_build import toc_files
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
-BOOK = Path(__file__).resolve().parents[1] / "book"
+BOOK = book_build.BOOK
 TIMEOUT = 600  # seconds per cell, as `execute.timeout` in book/_config.yml
 KERNEL = "python3"
 SUFFIXES = (".md", ".ipynb")
 ANSI = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]")
 CODE_CELL_FENCE = re.compile(r"^\s*(`{3,}|~{3,})\s*\{code-cell\}")
-
-
-def toc_files(toc: dict) -> list[str]:
-    """Return the files of a Jupyter Book 1 ``_toc.yml`` (jb-book or jb-article), in order."""
-    files: list[str] = []
-
-    def walk(entries):
-        for entry in entries or []:
-            if "file" in entry:
-                files.append(str(entry["file"]))
-            for key in ("sections", "chapters", "parts"):
-                walk(entry.get(key))
-
-    if "root" in toc:
-        files.append(str(toc["root"]))
-    for key in ("parts", "chapters", "sections"):
-        walk(toc.get(key))
-    return files
 
 
 def chapter_path(name: str) -> Path:
@@ -138,8 +127,43 @@ def _kernel_env() -> dict[str, str]:
     return env
 
 
+def check_executed(chapter: str, path: Path, nb, executed) -> str | None:
+    """Check the notebook the book build executed against the chapter's source ``nb``.
+
+    Returns the failure report (as :func:`_failure` writes it) or None if it is fine."""
+    code = [i for i, cell in enumerate(nb.cells) if cell.cell_type == "code"]
+    done = [cell for cell in executed.cells if cell.cell_type == "code"]
+    if len(done) != len(code):
+        return (f"{chapter}: SourceMismatch: the built notebook has {len(done)} code cells, "
+                f"book/{path.name} {len(code)}: rebuild the book (`make test` does)")
+    for index, cell in zip(code, done, strict=True):
+        if cell.source != nb.cells[index].source:
+            return _failure(chapter, path, nb, index, "SourceMismatch",
+                            "the built notebook's cell differs from the source: rebuild the "
+                            "book (`make test` does)")
+        if cell.source.strip() and cell.get("execution_count") is None:
+            return _failure(chapter, path, nb, index, "NotExecuted",
+                            "the book build did not execute this cell")
+        if "raises-exception" in cell.get("metadata", {}).get("tags", []):
+            continue  # an error is this cell's point (nbclient allows it too)
+        for output in cell.get("outputs", []):
+            if output.get("output_type") == "error":
+                return _failure(chapter, path, nb, index, output.get("ename", "Error"),
+                                _clean(output.get("evalue", "")))
+    return None
+
+
+@pytest.fixture(scope="session")
+def stale_build() -> str | None:
+    """Why the book's build cannot be checked instead of executing (None: it can).
+
+    Judged when the first chapter's test runs, so after tests/test_browser.py, which comes
+    first and may have built the book."""
+    return book_build.stale_reason()
+
+
 @pytest.mark.parametrize("path", _chapters())
-def test_chapter_executes(path: Path | None, request) -> None:
+def test_chapter_executes(path: Path | None, request, stale_build) -> None:
     chapter = request.node.callspec.id
     if path is None:
         pytest.fail(
@@ -147,6 +171,13 @@ def test_chapter_executes(path: Path | None, request) -> None:
             pytrace=False,
         )
     nb = read_notebook(path)
+    if stale_build is None:
+        executed = nbformat.read(BOOK / "_build" / "jupyter_execute" / f"{chapter}.ipynb",
+                                 as_version=4)
+        report = check_executed(chapter, path, nb, executed)
+        if report:
+            pytest.fail(report, pytrace=False)
+        return
     running: dict[str, int | None] = {"index": None}
 
     def on_cell_start(cell, cell_index):
@@ -170,3 +201,31 @@ def test_chapter_executes(path: Path | None, request) -> None:
     else:
         return
     pytest.fail(_failure(chapter, path, nb, running["index"], name, message), pytrace=False)
+
+
+def test_check_of_a_built_chapter_reports_one_line(tmp_path):
+    """The check of an executed notebook: an error output, an unexecuted or changed cell."""
+    md = tmp_path / "demo.md"
+    md.write_text("---\nkernelspec:\n  name: python3\n  display_name: Python 3\n---\n\n"
+                  "# Demo\n\n```{code-cell}\nx = 1\n```\n\n```{code-cell}\n1 / 0\n```\n",
+                  encoding="utf-8")
+    nb = read_notebook(md)
+    built = nbformat.from_dict(nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("# Demo"),
+        nbformat.v4.new_code_cell("x = 1", execution_count=1),
+        nbformat.v4.new_code_cell("1 / 0", execution_count=2, outputs=[
+            nbformat.v4.new_output("error", ename="ZeroDivisionError",
+                                   evalue="division by zero", traceback=[])]),
+    ]))
+    first = check_executed("demo", md, nb, built).splitlines()[0]
+    assert first == "demo, cell 2: ZeroDivisionError: division by zero"
+    built.cells[2].outputs = []
+    assert check_executed("demo", md, nb, built) is None
+    built.cells[2].execution_count = None
+    assert check_executed("demo", md, nb, built).splitlines()[0].startswith(
+        "demo, cell 2: NotExecuted:")
+    built.cells[1].source = "x = 2"
+    assert check_executed("demo", md, nb, built).splitlines()[0].startswith(
+        "demo, cell 1: SourceMismatch:")
+    del built.cells[1]
+    assert check_executed("demo", md, nb, built).startswith("demo: SourceMismatch:")

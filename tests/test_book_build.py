@@ -1,0 +1,122 @@
+"""``tests/book_build.py``: when a build of the book counts as up to date, and its stamp.
+
+On a small stand-in book in a temporary directory (no Sphinx run): a fake ``jupyter-book``
+that prints MyST-NB's "Executed notebook" lines and exits with a chosen status.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+import time
+from pathlib import Path
+
+import book_build
+import pytest
+
+NOTEBOOK = "---\nkernelspec:\n  name: python3\n  display_name: Python 3\n---\n\n# {}\n"
+
+
+def _touch(path: Path, when: float) -> None:
+    os.utime(path, (when, when))
+
+
+@pytest.fixture
+def book(tmp_path):
+    """A book with a notebook chapter (intro) and a plain page (refs), built an hour ago."""
+    book, package = tmp_path / "book", tmp_path / "cochlea"
+    (book / "_ext").mkdir(parents=True)
+    package.mkdir()
+    (book / "_toc.yml").write_text("format: jb-book\nroot: intro\nchapters:\n  - file: refs\n")
+    (book / "_config.yml").write_text("title: t\n")
+    (book / "references.bib").write_text("")
+    (book / "_ext" / "ext.py").write_text("")
+    (book / "intro.md").write_text(NOTEBOOK.format("Intro"))
+    (book / "refs.md").write_text("# References\n")
+    (package / "model.py").write_text("")
+    now = time.time()
+    for path in [*book.rglob("*"), *package.rglob("*")]:
+        _touch(path, now - 7200)
+    html, executed = book / "_build" / "html", book / "_build" / "jupyter_execute"
+    html.mkdir(parents=True)
+    executed.mkdir()
+    for path in (html / "intro.html", html / "refs.html", executed / "intro.ipynb"):
+        path.write_text("built")
+        _touch(path, now - 3000)
+    stamp = book / "_build" / book_build.STAMP_NAME
+    stamp.write_text(json.dumps({"started": now - 3600}))
+    _touch(stamp, now - 2900)
+    return book, package
+
+
+def stale(book_and_package):
+    return book_build.stale_reason(*book_and_package)
+
+
+def test_a_complete_successful_build_is_up_to_date(book):
+    assert stale(book) is None
+
+
+@pytest.mark.parametrize("source", ["intro.md", "refs.md", "_toc.yml", "_config.yml",
+                                    "references.bib", "_ext/ext.py", "../cochlea/model.py"])
+def test_a_changed_source_makes_it_stale(book, source):
+    path = book[0] / source
+    _touch(path, time.time())
+    reason = stale(book)
+    assert reason and "changed since the last build" in reason
+    assert path.resolve().name in reason
+
+
+def test_a_source_changed_during_the_build_makes_it_stale(book):
+    started = json.loads((book[0] / "_build" / book_build.STAMP_NAME).read_text())["started"]
+    _touch(book[0] / "intro.md", started + 1)  # after the build started, before it ended
+    assert "intro.md changed" in stale(book)
+
+
+def test_no_stamp_means_no_successful_build(book):
+    (book[0] / "_build" / book_build.STAMP_NAME).unlink()
+    assert "no successful full build" in stale(book)
+
+
+def test_a_missing_page_or_executed_notebook_makes_it_stale(book):
+    (book[0] / "_build" / "jupyter_execute" / "intro.ipynb").unlink()
+    assert "lacks book/_build/jupyter_execute/intro.ipynb" in stale(book)
+
+
+def test_a_later_unfinished_build_makes_it_stale(book):
+    _touch(book[0] / "_build" / "html" / "refs.html", time.time())
+    assert "rewritten by a later build" in stale(book)
+
+
+def _fake_jupyter_book(tmp_path: Path, book: Path, status: int) -> Path:
+    script = tmp_path / "jupyter-book"
+    script.write_text("#!/bin/sh\n"
+                      f"echo '{book}/intro.md: Executing notebook using local CWD [mystnb]'\n"
+                      f"echo '{book}/intro.md: Executed notebook in 1.25 seconds [mystnb]'\n"
+                      f"exit {status}\n")
+    script.chmod(script.stat().st_mode | stat.S_IEXEC)
+    return script
+
+
+@pytest.mark.parametrize("status, flags, stamped", [
+    (0, ("--all",), True),
+    (1, ("--all",), False),   # a failed build (HTML may be left): not up to date
+    (0, (), False),           # an incremental build: not a full build of every chapter
+])
+def test_the_stamp_is_written_only_after_a_successful_full_build(
+        book, tmp_path, monkeypatch, status, flags, stamped):
+    monkeypatch.setattr(book_build, "jupyter_book",
+                        lambda: _fake_jupyter_book(tmp_path, book[0], status))
+    stamp = book[0] / "_build" / book_build.STAMP_NAME
+    result = book_build.build(flags, echo=False, book=book[0])
+    assert result.returncode == status
+    assert result.executed == {"intro": 1.25}
+    assert stamp.is_file() == stamped
+    if stamped:
+        info = json.loads(stamp.read_text())
+        assert info["executed"] == {"intro": 1.25} and info["command"][-1] == "--all"
+        assert "intro 1.2 s (100%)" in result.timings()
+        assert stale(book) is None
+    else:
+        assert "no successful full build" in stale(book)
