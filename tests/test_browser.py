@@ -4,8 +4,9 @@ Uses the build in ``book/_build`` when it is up to date (``tests/book_build.py``
 that, for ``tests/test_notebooks.py`` too; ``make test`` builds the book first when it is
 not); otherwise builds it first, with the same command as ``make book``.
 
-Installs Debian's ``chromium`` with apt-get when ``/usr/bin/chromium`` is missing, and
-skips, with the reason, only when there is no apt-get to install it with.
+Needs Debian's ``chromium`` (``/usr/bin/chromium``) and never installs it: without it the
+browser tests are skipped with one line naming the command that installs it, except under
+``CI=true``, where they fail (``.ci/run`` installs Chromium first, so CI cannot skip them).
 
 Each check is its own test and reports a list of ``page: problem`` lines. The browser work
 (``tests/browser_check.py``) is done once for all of them. A screenshot of every page
@@ -17,8 +18,6 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
-import shutil
-import subprocess
 
 import book_build
 import browser_check as bc
@@ -26,7 +25,13 @@ import pytest
 
 ROOT = bc.ROOT
 BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 2 min)
-APT_TIMEOUT = 900
+# Debian's package (the checks drive its /usr/bin/chromium); root needs no sudo.
+INSTALL = ("" if os.geteuid() == 0 else "sudo ") + "apt-get install chromium"
+
+
+def in_ci() -> bool:
+    """Whether this runs in CI (``CI`` set to anything but empty, 0 or false)."""
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 
 @contextlib.contextmanager
@@ -55,21 +60,11 @@ def chromium() -> str:
     exe = bc.CHROMIUM
     if os.access(exe, os.X_OK):
         return exe
-    apt = shutil.which("apt-get")
-    if apt is None:
-        pytest.skip(f"{exe} is missing and there is no apt-get to install Debian's chromium "
-                    "with: the browser check of the book did not run")
-    sudo = [] if os.geteuid() == 0 else ["sudo", "-n"]
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    for cmd in ([*sudo, apt, "update"], [*sudo, apt, "install", "-y", "chromium"]):
-        r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=APT_TIMEOUT)
-        if r.returncode != 0:
-            tail = "\n".join((r.stdout + r.stderr).strip().splitlines()[-10:])
-            pytest.fail(f"'{' '.join(cmd)}' failed (exit {r.returncode}):\n{tail}",
-                        pytrace=False)
-    if not os.access(exe, os.X_OK):
-        pytest.fail(f"apt-get installed chromium, but {exe} is still missing", pytrace=False)
-    return exe
+    message = f"no {exe}: `{INSTALL}` (Debian) installs it, to check the book in a browser"
+    if in_ci():
+        pytest.fail(f"{message} (CI=true: the browser check must not be skipped in CI; "
+                    ".ci/run installs it)", pytrace=False)
+    pytest.skip(message)
 
 
 @pytest.fixture(scope="session")
