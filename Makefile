@@ -9,9 +9,10 @@
 #   make figures Figs. 1-7 and Table 1 into book/_build/figures (python -m cochlea figures)
 #   make clean   remove the virtual environment, the built book and all caches
 #
-# `book` and `test` create .venv (python3 -m venv) when it is missing and install the
-# pinned toolchain (requirements/book.txt) and the package (editable) into it; a stamp
-# file makes that step a no-op until pyproject.toml or the requirements change.
+# `book` and `test` create .venv ($(PYTHON) -m venv, Python >= 3.11) when it is missing,
+# or recreate it when it is broken (no working python or pip), and install the pinned
+# toolchain (requirements/book.txt) and the package (editable) into it; a stamp file makes
+# that step a no-op until pyproject.toml or the requirements change.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -19,6 +20,9 @@ BIN    := $(VENV)/bin
 REQS   := requirements/book.txt
 STAMP  := $(VENV)/.installed
 PIP    := $(BIN)/python -m pip --disable-pip-version-check
+MIN_PY := 3.11
+# Exit status 0 if this Python is at least $(MIN_PY) (for `$(PYTHON) -c`).
+PY_OK  := import sys; sys.exit(sys.version_info[:2] < tuple(map(int, '$(MIN_PY)'.split('.'))))
 # tests/book_build.py: the one book build (and its freshness stamp) of `book` and `test`.
 BUILD_BOOK := $(BIN)/python tests/book_build.py
 # --all: re-read and so re-execute every chapter on every build, so the book always matches
@@ -35,16 +39,53 @@ export JUPYTER_PREFER_ENV_PATH := 1
 # The tools of .venv first, for the kernels that the book and the tests start.
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: book test lint bench lab clean venv figures
+.PHONY: book test lint bench lab clean venv figures FORCE
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml $(REQS)
-	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+# Why $(VENV) cannot be used ("" if it can, or if it does not exist): checked on every run,
+# so that a half-created or stale .venv (an interrupted first run, a Python that was removed
+# or upgraded underneath it) is recreated instead of failing later with a cryptic error.
+VENV_PROBLEM := $(if $(wildcard $(VENV)),$(shell \
+	if [ ! -e $(BIN)/python ]; then echo "$(BIN)/python is missing"; \
+	elif ! $(BIN)/python -c "$(PY_OK)" >/dev/null 2>&1; then \
+	  echo "$(BIN)/python does not run or is older than $(MIN_PY)"; \
+	elif ! $(BIN)/python -c "import pip" >/dev/null 2>&1; then \
+	  echo "it has no pip"; fi))
+
+# Run when the stamp is older than pyproject.toml or the requirements, or .venv is broken.
+$(STAMP): pyproject.toml $(REQS) $(if $(VENV_PROBLEM),FORCE)
+	@if [ -n "$(VENV_PROBLEM)" ]; then \
+		echo "$(VENV) is broken ($(VENV_PROBLEM)): removing it and creating it again."; \
+		rm -rf $(VENV); \
+	fi
+	@if [ ! -d $(VENV) ]; then \
+		if ! $(PYTHON) -c "$(PY_OK)" >/dev/null 2>&1; then \
+			found=$$($(PYTHON) -c "import sys; print('Python', sys.version.split()[0])" 2>/dev/null); \
+			echo "error: creating $(VENV) needs Python >= $(MIN_PY), but PYTHON=$(PYTHON) is" \
+				"$${found:-not a Python that runs}." >&2; \
+			other=$$(for p in python3.11 python3.12 python3.13 python3.14; do \
+				command -v $$p >/dev/null 2>&1 && { echo $$p; break; }; done); \
+			echo "Run make with a Python $(MIN_PY) or newer, e.g.:" \
+				"make PYTHON=$${other:-python3.11}$(if $(MAKECMDGOALS), $(MAKECMDGOALS))" >&2; \
+			[ -n "$$other" ] || echo "(no python3.11 or newer is on PATH: install one first," \
+				"e.g. sudo apt-get install python3.11-venv)" >&2; \
+			exit 1; \
+		fi; \
+		echo "creating $(VENV) with $(PYTHON) ($$($(PYTHON) --version 2>&1))"; \
+		if ! $(PYTHON) -m venv $(VENV); then \
+			rm -rf $(VENV); \
+			echo "error: '$(PYTHON) -m venv $(VENV)' failed (see above); on Debian/Ubuntu" \
+				"the venv module is a package of its own: sudo apt-get install python3-venv" >&2; \
+			exit 1; \
+		fi; \
+	fi
 	$(PIP) install --quiet -r $(REQS)
 	$(PIP) install --quiet --no-build-isolation --no-deps -e .
 	$(PIP) check
 	@touch $@
+
+FORCE:
 
 book: $(STAMP)
 	$(BUILD_BOOK) $(BOOKFLAGS)
