@@ -55,16 +55,18 @@ def _build_book(reason: str) -> None:
                     + "\n".join(result.problems()), pytrace=False)
 
 
+MISSING = (f"no {bc.CHROMIUM}: `{INSTALL}` (Debian) installs it, to check the book in a "
+           "browser")
+if not os.access(bc.CHROMIUM, os.X_OK) and not in_ci():
+    pytest.skip(MISSING, allow_module_level=True)  # one line for the whole module
+
+
 @pytest.fixture(scope="session")
 def chromium() -> str:
-    exe = bc.CHROMIUM
-    if os.access(exe, os.X_OK):
-        return exe
-    message = f"no {exe}: `{INSTALL}` (Debian) installs it, to check the book in a browser"
-    if in_ci():
-        pytest.fail(f"{message} (CI=true: the browser check must not be skipped in CI; "
+    if not os.access(bc.CHROMIUM, os.X_OK):  # only under CI=true (else skipped above)
+        pytest.fail(f"{MISSING} (CI=true: the browser check must not be skipped in CI; "
                     ".ci/run installs it)", pytrace=False)
-    pytest.skip(message)
+    return bc.CHROMIUM
 
 
 @pytest.fixture(scope="session")
