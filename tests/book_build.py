@@ -8,7 +8,8 @@ execute); it removes the stamp before every build, so a failed build, which with
 
 :func:`stale_reason` says why the build in ``book/_build`` cannot be used as it is, or
 returns None when it is up to date: the stamp exists, no source (every ``book/*.md``,
-``_toc.yml``, ``_config.yml``, ``references.bib``, ``book/_ext/*.py``, ``cochlea/*.py``)
+``_toc.yml``, ``_config.yml``, ``references.bib``, ``book/_ext/*.py``, the files under
+``book/_static/``, ``cochlea/*.py``)
 changed since that build started, every page of ``_toc.yml`` has its HTML (and every
 notebook chapter its executed notebook, ``book/_build/jupyter_execute/<page>.ipynb``), and
 no other build rewrote them afterwards. ``tests/test_notebooks.py`` then checks the
@@ -91,7 +92,9 @@ def sources(book: Path = BOOK, package: Path = ROOT / "cochlea") -> list[Path]:
     """Every file whose change makes the built book out of date."""
     return [*sorted(book.glob("*.md")), *sorted(book.glob("*.ipynb")),
             book / "_toc.yml", book / "_config.yml", book / "references.bib",
-            *sorted((book / "_ext").glob("*.py")), *sorted(package.glob("*.py"))]
+            *sorted((book / "_ext").glob("*.py")),
+            *sorted(p for p in (book / "_static").rglob("*") if p.is_file()),
+            *sorted(package.glob("*.py"))]
 
 
 def built_files(book: Path = BOOK) -> list[Path]:

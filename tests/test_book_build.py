@@ -27,6 +27,8 @@ def book(tmp_path):
     """A book with a notebook chapter (intro) and a plain page (refs), built an hour ago."""
     book, package = tmp_path / "book", tmp_path / "cochlea"
     (book / "_ext").mkdir(parents=True)
+    (book / "_static").mkdir()
+    (book / "_static" / "style.css").write_text("")
     package.mkdir()
     (book / "_toc.yml").write_text("format: jb-book\nroot: intro\nchapters:\n  - file: refs\n")
     (book / "_config.yml").write_text("title: t\n")
@@ -59,7 +61,8 @@ def test_a_complete_successful_build_is_up_to_date(book):
 
 
 @pytest.mark.parametrize("source", ["intro.md", "refs.md", "_toc.yml", "_config.yml",
-                                    "references.bib", "_ext/ext.py", "../cochlea/model.py"])
+                                    "references.bib", "_ext/ext.py", "_static/style.css",
+                                    "../cochlea/model.py"])
 def test_a_changed_source_makes_it_stale(book, source):
     path = book[0] / source
     _touch(path, time.time())
