@@ -1,10 +1,12 @@
 """The built book as a reader sees it: every page opened in a real (headless) Chromium.
 
-Uses ``book/_build/html`` when it is newer than every chapter (``book/*.md``), the book's
-``_toc.yml``/``_config.yml`` and every ``cochlea/*.py``; otherwise builds the book first
-(``jupyter-book build book --warningiserror --keep-going --all``, a few minutes). Installs
-Debian's ``chromium`` with apt-get when ``/usr/bin/chromium`` is missing, and skips, with
-the reason, only when there is no apt-get to install it with.
+Uses the build in ``book/_build`` when it is up to date (``tests/book_build.py`` judges
+that, for ``tests/test_notebooks.py`` too; ``make test`` builds the book first when it is
+not); otherwise builds it first, with the same command as ``make book``.
+
+Needs Debian's ``chromium`` (``/usr/bin/chromium``) and never installs it: without it the
+browser tests are skipped with one line naming the command that installs it, except under
+``CI=true``, where they fail (``.ci/run`` installs Chromium first, so CI cannot skip them).
 
 Each check is its own test and reports a list of ``page: problem`` lines. The browser work
 (``tests/browser_check.py``) is done once for all of them. A screenshot of every page
@@ -16,38 +18,20 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
-import shutil
-import subprocess
-import sys
-import time
-from pathlib import Path
 
+import book_build
 import browser_check as bc
 import pytest
 
 ROOT = bc.ROOT
-BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 5 min)
-APT_TIMEOUT = 900
+BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 2 min)
+# Debian's package (the checks drive its /usr/bin/chromium); root needs no sudo.
+INSTALL = ("" if os.geteuid() == 0 else "sudo ") + "apt-get install chromium"
 
 
-def _sources() -> list[Path]:
-    book = bc.BOOK
-    return [*book.glob("*.md"), book / "_toc.yml", book / "_config.yml",
-            *(ROOT / "cochlea").glob("*.py")]
-
-
-def _stale_reason() -> str | None:
-    """Why the built book cannot be used as it is, or None if it is up to date."""
-    built = [bc.HTML / f"{page}.html" for page in bc.toc_pages()]
-    missing = [p.name for p in built if not p.is_file()]
-    if missing:
-        return f"book/_build/html lacks {', '.join(missing)}"
-    oldest = min(p.stat().st_mtime for p in built)
-    newer = [p for p in _sources() if p.is_file() and p.stat().st_mtime >= oldest]
-    if newer:
-        names = ", ".join(str(p.relative_to(ROOT)) for p in newer[:5])
-        return f"{names}{' ...' if len(newer) > 5 else ''} changed since the last build"
-    return None
+def in_ci() -> bool:
+    """Whether this runs in CI (``CI`` set to anything but empty, 0 or false)."""
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 
 @contextlib.contextmanager
@@ -63,59 +47,33 @@ def _lock():
 
 
 def _build_book(reason: str) -> None:
-    venv_bin = Path(sys.executable).parent
-    jb = venv_bin / "jupyter-book"
-    if not jb.exists():
-        jb = ROOT / ".venv" / "bin" / "jupyter-book"
-    env = dict(os.environ, JUPYTER_PREFER_ENV_PATH="1", PATH=f"{jb.parent}:{os.environ['PATH']}")
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        env.setdefault(var, "1")
-    log = bc.HTML.parent / "browser-check-build.log"
-    cmd = [str(jb), "build", "book", "--warningiserror", "--keep-going", "--all"]
-    print(f"building the book ({reason}): {' '.join(cmd)} > {log}", file=sys.stderr)
-    t0 = time.monotonic()
-    with open(log, "w") as fh:
-        try:
-            r = subprocess.run(cmd, cwd=ROOT, env=env, stdout=fh, stderr=subprocess.STDOUT,
-                               timeout=BUILD_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            pytest.fail(f"the book build took over {BUILD_TIMEOUT} s; log: {log}",
-                        pytrace=False)
-    if r.returncode != 0:
-        lines = log.read_text(errors="replace").splitlines()
-        bad = [ln for ln in lines if "WARNING" in ln or "ERROR" in ln or "Error" in ln]
-        pytest.fail(f"the book build failed (exit {r.returncode}, "
-                    f"{time.monotonic() - t0:.0f} s); log: {log}\n" + "\n".join(bad[:20]),
-                    pytrace=False)
+    result = book_build.build(echo=False, timeout=BUILD_TIMEOUT)
+    log = result.log.relative_to(ROOT)
+    if result.returncode != 0:
+        pytest.fail(f"the book was out of date ({reason}) and its build failed (exit "
+                    f"{result.returncode}, {result.seconds:.0f} s); log: {log}\n"
+                    + "\n".join(result.problems()), pytrace=False)
+
+
+MISSING = (f"no {bc.CHROMIUM}: `{INSTALL}` (Debian) installs it, to check the book in a "
+           "browser")
+if not os.access(bc.CHROMIUM, os.X_OK) and not in_ci():
+    pytest.skip(MISSING, allow_module_level=True)  # one line for the whole module
 
 
 @pytest.fixture(scope="session")
 def chromium() -> str:
-    exe = bc.CHROMIUM
-    if os.access(exe, os.X_OK):
-        return exe
-    apt = shutil.which("apt-get")
-    if apt is None:
-        pytest.skip(f"{exe} is missing and there is no apt-get to install Debian's chromium "
-                    "with: the browser check of the book did not run")
-    sudo = [] if os.geteuid() == 0 else ["sudo", "-n"]
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    for cmd in ([*sudo, apt, "update"], [*sudo, apt, "install", "-y", "chromium"]):
-        r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=APT_TIMEOUT)
-        if r.returncode != 0:
-            tail = "\n".join((r.stdout + r.stderr).strip().splitlines()[-10:])
-            pytest.fail(f"'{' '.join(cmd)}' failed (exit {r.returncode}):\n{tail}",
-                        pytrace=False)
-    if not os.access(exe, os.X_OK):
-        pytest.fail(f"apt-get installed chromium, but {exe} is still missing", pytrace=False)
-    return exe
+    if not os.access(bc.CHROMIUM, os.X_OK):  # only under CI=true (else skipped above)
+        pytest.fail(f"{MISSING} (CI=true: the browser check must not be skipped in CI; "
+                    ".ci/run installs it)", pytrace=False)
+    return bc.CHROMIUM
 
 
 @pytest.fixture(scope="session")
 def reports(chromium):
     """One browser pass over the whole book (built first if it is out of date)."""
     with _lock():
-        reason = _stale_reason()
+        reason = book_build.stale_reason()
         if reason:
             _build_book(reason)
         return bc.check_site(bc.HTML, bc.SCREENSHOTS, chromium)

@@ -14,6 +14,10 @@ from cochlea.readings import READINGS
 ONE = BoxModel(bm_mass=0.2, chambers=1)
 TWO = BoxModel(bm_mass=0.2)
 SMALL = Mesh(nx=128)
+# Meshes coarser than the paper's (nx < 512) on purpose, as in the rest of this file: there
+# Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
+# (segments.PlateWarning, an error under pyproject's filterwarnings); expected here.
+pytestmark = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
 
 
 @pytest.mark.parametrize("bad", [0, 3, 2.0, True, "2", None])
@@ -82,6 +86,9 @@ def test_power_balance_detects_an_inconsistent_factor():
     assert abs(p_diss / p_in - 1) > 0.5
 
 
+# SMALL (nx = 128) does not resolve the slow wave's largest Re k (AliasingWarning); this test
+# checks only that the one-chamber model runs through wfe and decomposition.
+@pytest.mark.filterwarnings("ignore::cochlea.wfe.AliasingWarning")
 def test_wfe_and_decomposition_run_with_one_chamber():
     seg = segments.segment_stiffness(ONE, 1000.0, SMALL)
     res = fe.solve(seg)

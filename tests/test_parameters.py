@@ -146,11 +146,10 @@ FIELDS = ["length", "width", "height", "bm_width", "length_scale", "omega_base",
           "stiffness_mass", "damping_ratio", "a", "b", "rho", "sound_speed"]
 
 
-@pytest.mark.parametrize("field", FIELDS)
-@pytest.mark.parametrize("bad", [True, "1", None, 1j])
+# None is a valid stiffness_mass (its default: the moving mass), so it is not a bad input there
+@pytest.mark.parametrize("field, bad", [(f, b) for f in FIELDS for b in (True, "1", None, 1j)
+                                        if not (f == "stiffness_mass" and b is None)])
 def test_field_of_wrong_type_raises_type_error(field, bad):
-    if field == "stiffness_mass" and bad is None:
-        pytest.skip("None is stiffness_mass's default (= bm_mass)")
     with pytest.raises(TypeError, match=rf"{field} must be a finite real number, got"):
         BoxModel(**{field: bad})
 
