@@ -150,7 +150,23 @@ def check_executed(chapter: str, path: Path, nb, executed) -> str | None:
             if output.get("output_type") == "error":
                 return _failure(chapter, path, nb, index, output.get("ename", "Error"),
                                 _clean(output.get("evalue", "")))
+        stderr = _stderr_of(cell)
+        if stderr:
+            return _failure(chapter, path, nb, index, "StderrOutput", stderr)
     return None
+
+
+def _stderr_of(cell) -> str:
+    """The first line a cell wrote to stderr (a warning would reach the built page), or ''.
+
+    A warning that matters to the reader is explained in the prose and caught in the cell;
+    one that does not is silenced where it arises, with the reason.
+    """
+    for output in cell.get("outputs", []):
+        if output.get("output_type") == "stream" and output.get("name") == "stderr":
+            lines = _clean(output.get("text", "")).splitlines()
+            return (lines[0] if lines else "(empty)")[:200]
+    return ""
 
 
 @pytest.fixture(scope="session")
@@ -199,6 +215,10 @@ def test_chapter_executes(path: Path | None, request, stale_build) -> None:
         lines = _clean(str(error)).splitlines()
         name, message = type(error).__name__, (lines[0] if lines else "")
     else:
+        for index, cell in enumerate(nb.cells):
+            if cell.cell_type == "code" and _stderr_of(cell):
+                pytest.fail(_failure(chapter, path, nb, index, "StderrOutput",
+                                     _stderr_of(cell)), pytrace=False)
         return
     pytest.fail(_failure(chapter, path, nb, running["index"], name, message), pytrace=False)
 
@@ -219,6 +239,10 @@ def test_check_of_a_built_chapter_reports_one_line(tmp_path):
     ]))
     first = check_executed("demo", md, nb, built).splitlines()[0]
     assert first == "demo, cell 2: ZeroDivisionError: division by zero"
+    built.cells[2].outputs = [nbformat.v4.new_output(
+        "stream", name="stderr", text="/x.py:1: PlateWarning: a warning\n  warn()\n")]
+    assert check_executed("demo", md, nb, built).splitlines()[0] == (
+        "demo, cell 2: StderrOutput: /x.py:1: PlateWarning: a warning")
     built.cells[2].outputs = []
     assert check_executed("demo", md, nb, built) is None
     built.cells[2].execution_count = None
