@@ -961,20 +961,36 @@ class Outcomes(list):
     """Checked claims; shows itself in a notebook as a small table that wraps its text."""
 
     def _repr_html_(self) -> str:
+        return self.to_html()
+
+    def to_html(self, links: bool = False, numbered: bool = False) -> str:
+        """The outcomes as an HTML table that wraps its text (no horizontal scrolling).
+
+        ``links``: each status links to its chapter's page (``<chapter>.html``, for the
+        book's HTML build); ``numbered``: a first column numbers the rows.
+        """
         import html
 
         head = ("claim", "paper", "here", "accepted (why)", "reading", "status")
         widths = (30, 11, 10, 25, 14, 10)
+        if numbered:
+            head, widths = ("#", *head), (4, 28, 10, 10, 24, 14, 10)
         cols = "".join(f'<col style="width:{w}%">' for w in widths)
         rows = ["<tr>" + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
                 + "</tr>"]
-        for o in self:
+        for i, o in enumerate(self, 1):
             cells = o.cells()
-            cells[-1] = f"<b>{cells[-1]}</b>"
+            status = html.escape(cells[-1])
+            if links and o.claim.chapter:
+                status = f'<a href="{o.claim.chapter}.html">{status}</a>'
+            cells[-1] = f"<b>{status}</b>"
+            if numbered:
+                cells = [str(i), *cells]
+            last = len(cells) - 1
             rows.append("<tr>" + "".join(
                 f'<td style="vertical-align:top;text-align:left">'
-                f'{c if i == 5 else html.escape(c)}</td>'
-                for i, c in enumerate(cells)) + "</tr>")
+                f'{c if j == last else html.escape(c)}</td>'
+                for j, c in enumerate(cells)) + "</tr>")
         return (f'<table class="claims" style="{_TABLE_CSS}"><colgroup>{cols}</colgroup>'
                 + "".join(rows) + "</table>")
 

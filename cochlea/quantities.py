@@ -257,6 +257,36 @@ class ReadingsMatrix:
             out.append("| " + " | ".join(cells) + " |")
         return "\n".join(out)
 
+    def to_html(self, sentences: dict | None = None) -> str:
+        """The table of :meth:`to_markdown` as HTML that fits the page's width.
+
+        The cells wrap (fixed layout, small type), so the table reads without horizontal
+        scrolling; entries inside the paper's interval are bold.
+        """
+        import html
+
+        md = self.to_markdown(sentences).splitlines()
+        head = [c.strip() for c in md[0].strip("|").split("|")]
+        body = [[c.strip() for c in line.strip("|").split("|")] for line in md[2:]]
+
+        def cell(text, tag="td"):
+            bold = text.startswith("**") and text.endswith("**")
+            text = html.escape(text.strip("*") if bold else text)
+            return f"<{tag} style=\"{_CELL}\">{'<b>' + text + '</b>' if bold else text}</{tag}>"
+
+        rows = ["<tr>" + "".join(cell(h, "th") for h in head) + "</tr>"]
+        rows += ["<tr>" + "".join(cell(c) for c in r) + "</tr>" for r in body]
+        n = len(head)
+        cols = f'<col style="width:{22 if n > 2 else 50}%">' + "".join(
+            f'<col style="width:{78 / (n - 1):.1f}%">' for _ in range(n - 1))
+        return (f'<table class="readings" style="{_TABLE}"><colgroup>{cols}</colgroup>'
+                + "".join(rows) + "</table>")
+
+
+_TABLE = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.8em;"
+          "white-space:normal;overflow-wrap:anywhere")
+_CELL = "vertical-align:top;text-align:left;padding:2px 4px;border-bottom:1px solid #ddd"
+
 
 def _rows():
     """(label, unit, the key of the paper's sentence or None, compute)."""
