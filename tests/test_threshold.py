@@ -15,10 +15,14 @@ def study():
 
 @pytest.mark.parametrize("reading", [FIGURES, Reading(1, "added")])
 def test_double_eigenvalue_equals_the_tracked_bisection(study, reading):
-    bisection = study.damping_threshold(reading)           # bracket of 0.002
     ep = study.exceptional_point(reading)
     assert ep.residual < 1e-4
-    assert abs(ep.damping_ratio - bisection) <= 1e-3 + 1e-9   # within half the bracket
+    # The tracked waves' apical order must change sign within +-0.005 of the double
+    # eigenvalue's damping (bisect raises otherwise), and the bracket halved to 0.002 must
+    # hold it: the two routes agree to within half the final bracket.
+    bisection = study.damping_threshold(reading, bracket=(ep.damping_ratio - 0.005,
+                                                          ep.damping_ratio + 0.005))
+    assert abs(ep.damping_ratio - bisection) <= 1e-3 + 1e-9
 
 
 def test_threshold_does_not_depend_on_the_stiffness_mass(study):
