@@ -972,9 +972,9 @@ class Outcomes(list):
         import html
 
         head = ("claim", "paper", "here", "accepted (why)", "reading", "status")
-        widths = (30, 11, 10, 25, 14, 10)
+        widths = (27, 10, 10, 25, 15, 13)
         if numbered:
-            head, widths = ("#", *head), (4, 28, 10, 10, 24, 14, 10)
+            head, widths = ("#", *head), (4, 25, 10, 9, 24, 15, 13)
         cols = "".join(f'<col style="width:{w}%">' for w in widths)
         rows = ["<tr>" + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
                 + "</tr>"]
