@@ -954,7 +954,7 @@ def _fmt(v: float, unit: str) -> str:
 
 
 _TABLE_CSS = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.9em;"
-              "white-space:normal;overflow-wrap:anywhere")
+              "white-space:normal;overflow-wrap:break-word")
 
 
 class Outcomes(list):
@@ -972,9 +972,9 @@ class Outcomes(list):
         import html
 
         head = ("claim", "paper", "here", "accepted (why)", "reading", "status")
-        widths = (27, 10, 10, 25, 15, 13)
+        widths = (26, 10, 10, 23, 15, 16)
         if numbered:
-            head, widths = ("#", *head), (4, 25, 10, 9, 24, 15, 13)
+            head, widths = ("#", *head), (4, 24, 9, 9, 22, 15, 17)
         cols = "".join(f'<col style="width:{w}%">' for w in widths)
         rows = ["<tr>" + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
                 + "</tr>"]

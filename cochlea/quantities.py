@@ -252,8 +252,12 @@ class ReadingsMatrix:
                     inside = [r.short for r, v in zip(self.readings, vals, strict=True)
                               if acc[0] <= v <= acc[1]]
                     r, _, d = self.closest(label, acc)
-                    cells.append("inside: " + "; ".join(inside) if inside
-                                 else f"{r.short}, {d:.2g} {unit} outside".replace("  ", " "))
+                    if len(inside) == len(self.readings):
+                        cells.append("inside: every reading")
+                    elif inside:
+                        cells.append("inside: " + "; ".join(inside))
+                    else:
+                        cells.append(f"{r.short}, {d:.2g} {unit} outside".replace("  ", " "))
             out.append("| " + " | ".join(cells) + " |")
         return "\n".join(out)
 
@@ -284,7 +288,7 @@ class ReadingsMatrix:
 
 
 _TABLE = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.8em;"
-          "white-space:normal;overflow-wrap:anywhere")
+          "white-space:normal;overflow-wrap:break-word")
 _CELL = "vertical-align:top;text-align:left;padding:2px 4px;border-bottom:1px solid #ddd"
 
 
