@@ -23,6 +23,7 @@ from . import (  # noqa: E402  (the public modules, see DESIGN.md)
     segments,
     study,
     sweeps,
+    tuning,
     wfe,
     wkb,
 )
@@ -33,4 +34,4 @@ from .study import Study  # noqa: E402
 
 __all__ = ["BoxModel", "Mesh", "Reading", "Study", "claims", "decomposition", "dispersion",
            "elements", "fe", "mesh", "onedim", "parameters", "quantities", "readings", "safe",
-           "segments", "study", "sweeps", "wfe", "wkb", "__version__"]
+           "segments", "study", "sweeps", "tuning", "wfe", "wkb", "__version__"]

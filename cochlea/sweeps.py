@@ -21,7 +21,7 @@ from .mesh import Mesh
 from .parameters import BoxModel, check_frequency, check_instance, check_integer, check_real
 
 __all__ = ["Bisection", "bisect", "apical_gap", "damping_threshold", "peak_places", "mesh_study",
-           "ExceptionalPoint", "exceptional_point"]
+           "ExceptionalPoint", "exceptional_point", "sweep"]
 
 
 @dataclass(frozen=True)
@@ -348,3 +348,150 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         raise RuntimeError(f"exceptional_point: no double eigenvalue found from the guess "
                            f"(x={x0!r} m, zeta={z0!r}); closest |k_a - k_b|/|k| = {res:.2e}")
     return ExceptionalPoint(float(sol.x[0] * model.length), float(sol.x[1]), complex(k), res)
+
+
+# ---- the sweep engine ---------------------------------------------------------------------
+def _solve_chunk(model: BoxModel, frequencies, mesh: Mesh):
+    """Worker: the FE response at each frequency, BLAS pinned to one thread.
+
+    Returns ``(v_bm (n, nx) complex, p_stapes (n,) complex)``.
+    """
+    from threadpoolctl import threadpool_limits
+
+    from .segments import cross_section
+
+    area = cross_section(model, mesh).face_area
+    v, p = [], []
+    with threadpool_limits(limits=1, user_api="blas"):
+        for f in frequencies:
+            res = fe.solve(model, f, mesh)
+            v.append(res.v_bm)
+            p.append(area @ res.pressure[0] / area.sum())
+    return np.array(v), np.array(p)
+
+
+def _workers(executor) -> int:
+    for attr in ("_max_workers",):
+        n = getattr(executor, attr, None)
+        if isinstance(n, int) and n > 0:
+            return n
+    info = getattr(executor, "nthreads", None)          # distributed.Client
+    if callable(info):
+        try:
+            return max(1, sum(info().values()))
+        except Exception:  # noqa: BLE001 - a client without workers yet: fall back
+            return 4
+    return 4
+
+
+def sweep(model, frequencies, mesh: Mesh | None = None, *, executor=None,
+          progress: bool = False, chunk_size: int | None = None):
+    """The FE response across frequency (and models), as a labelled ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    model : BoxModel or sequence of BoxModel
+        One model, or several (a parameter sweep: a ``"model"`` dimension is added, with
+        each model's fields as coordinates along it).
+    frequencies : iterable of float
+        Hz, all checked before any is computed.
+    mesh : Mesh, optional
+        Default ``Mesh()``.
+    executor : concurrent.futures.Executor, optional
+        Where the chunks run: any object with ``submit(fn, *args)`` returning futures with
+        ``result()`` and ``cancel()`` -- a ``ProcessPoolExecutor``, or a Dask
+        ``distributed.Client``. Default: in this process. Workers pin BLAS to one thread
+        (threadpoolctl); the results equal the serial ones to round-off. Ctrl-C cancels the
+        chunks not yet finished.
+    progress : bool
+        A progress bar (tqdm) over the chunks.
+    chunk_size : int, optional
+        Frequencies per task; default about four tasks per worker.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``v_bm`` (complex, ``("frequency", "x")``, or ``("model", "frequency", "x")``): the
+        modal BM velocity per unit stapes velocity (Eq. 22, as ``FEResult.v_bm``);
+        ``p_stapes``: the mean pressure on the stapes face, Pa per m/s; coordinates
+        ``frequency`` (Hz) and ``x`` (element centres, m) with units in their attrs; the
+        model's fields (one model) and the package version as attrs.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> ds = sweep(BoxModel(bm_mass=0.2), [1000.0, 2000.0], Mesh(nx=256, ny_bm=1, ny_rest=1,
+    ...            nz=1))
+    >>> ds.v_bm.dims, ds.v_bm.shape
+    (('frequency', 'x'), (2, 256))
+    """
+    import xarray as xr
+
+    from . import __version__
+
+    single = isinstance(model, BoxModel)
+    if single:
+        models = [model]
+    else:
+        if isinstance(model, str | bytes) or not isinstance(model, Iterable):
+            raise TypeError(f"model must be a BoxModel or a sequence of BoxModel, got "
+                            f"{type(model).__name__}")
+        models = [check_instance(f"model[{i}]", m, BoxModel) for i, m in enumerate(model)]
+        if not models:
+            raise ValueError("model must hold at least one BoxModel, got none")
+    freqs = _frequencies(frequencies)
+    mesh = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
+    _check_progress(progress)
+    if chunk_size is None:
+        workers = 1 if executor is None else _workers(executor)
+        chunk_size = max(1, -(-len(freqs) // (4 * workers)))
+    else:
+        chunk_size = check_integer("chunk_size", chunk_size, 1)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor must have a submit(fn, *args) method (a "
+                        f"concurrent.futures.Executor or a distributed.Client), got "
+                        f"{type(executor).__name__}")
+    tasks = [(i, j, freqs[j:j + chunk_size]) for i in range(len(models))
+             for j in range(0, len(freqs), chunk_size)]
+    nx = mesh.nx
+    v = np.empty((len(models), len(freqs), nx), dtype=complex)
+    p = np.empty((len(models), len(freqs)), dtype=complex)
+    bar = _progress(range(len(tasks)), progress, "FE sweep") if progress else None
+    if executor is None:
+        for i, j, fs in tasks:
+            v[i, j:j + len(fs)], p[i, j:j + len(fs)] = _solve_chunk(models[i], fs, mesh)
+            if bar is not None:
+                bar.update(1)
+    else:
+        futures = [executor.submit(_solve_chunk, models[i], fs, mesh) for i, _, fs in tasks]
+        try:
+            for (i, j, fs), fut in zip(tasks, futures, strict=True):
+                v[i, j:j + len(fs)], p[i, j:j + len(fs)] = fut.result()
+                if bar is not None:
+                    bar.update(1)
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
+    if bar is not None:
+        bar.close()
+    x = mesh.x_centres(models[0])
+    coords = {"frequency": ("frequency", np.array(freqs), {"units": "Hz"}),
+              "x": ("x", x, {"units": "m", "long_name": "element centre from the stapes"})}
+    attrs = {"cochlea_version": __version__, "mesh": repr(mesh),
+             "description": "FE modal BM velocity per unit stapes velocity (Eq. 22)"}
+    v_attrs = {"units": "1", "long_name": "modal BM velocity per unit stapes velocity"}
+    p_attrs = {"units": "Pa s/m", "long_name": "mean stapes-face pressure per unit stapes "
+               "velocity"}
+    if single:
+        attrs.update({f"model_{k}": ("none" if val is None else val)
+                      for k, val in model.__dict__.items()})
+        data = {"v_bm": (("frequency", "x"), v[0], v_attrs),
+                "p_stapes": (("frequency",), p[0], p_attrs)}
+    else:
+        for field in BoxModel.__dataclass_fields__:
+            vals = [getattr(m, field) for m in models]
+            coords[field] = ("model", np.array([np.nan if a is None else a for a in vals]))
+        data = {"v_bm": (("model", "frequency", "x"), v, v_attrs),
+                "p_stapes": (("model", "frequency"), p, p_attrs)}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
