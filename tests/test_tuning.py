@@ -80,8 +80,9 @@ def test_sweep_on_a_process_pool_equals_serial(serial):
 
 def test_sweep_on_a_dask_client_equals_serial(serial):
     distributed = pytest.importorskip("distributed")   # a test dependency (requirements)
+    # a local cluster on the loopback interface only, no dashboard
     with distributed.Client(n_workers=2, threads_per_worker=1, processes=True,
-                            dashboard_address=None) as client:
+                            host="127.0.0.1", dashboard_address=None) as client:
         par = sweeps.sweep(FE_READING, FREQS, SMALL, executor=client)
     np.testing.assert_allclose(par.v_bm.values, serial.v_bm.values, rtol=1e-12, atol=0)
 
