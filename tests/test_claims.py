@@ -174,3 +174,12 @@ def test_report_and_display(monkeypatch, study):
     html = outs._repr_html_()
     assert html.count("<tr>") == 1 + len(outs) and "overflow-wrap" in html
     assert "Table 1 literally" in str(outs)
+
+
+def test_sentences_and_claims_are_well_formed():
+    for s in claims.SENTENCES.values():
+        lo, hi = s.accept
+        assert lo <= hi, s.key
+        assert s.where and s.quote and s.stated and s.why, s.key
+    for c in claims.CLAIMS.values():
+        assert c.meaning and c.chapter and c.sentence is claims.SENTENCES[c.sentence.key], c.key

@@ -79,7 +79,7 @@ def test_sweep_on_a_process_pool_equals_serial(serial):
 
 
 def test_sweep_on_a_dask_client_equals_serial(serial):
-    distributed = pytest.importorskip("distributed")   # a test dependency (requirements)
+    import distributed  # a test dependency (pyproject test extra, requirements/book.txt)
     # a local cluster on the loopback interface only, no dashboard
     with distributed.Client(n_workers=2, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address=None) as client:
