@@ -18,7 +18,7 @@ from .parameters import BoxModel, check_array, check_instance, check_real
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
            "fig7_decomposition", "backward_waves", "readings_response", "cost_growth",
-           "place_map"]
+           "place_map", "tuning_curves", "best_frequency_map"]
 
 #: Okabe-Ito colours: black, orange, sky blue, bluish green, vermillion, blue, reddish
 #: purple, yellow.
@@ -584,6 +584,74 @@ def cost_growth(sizes, times, labels, xlabel) -> Figure:
         ax.loglog(sizes, t, "o-", color=PALETTE[(i + 1) % len(PALETTE)], label=lab)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("median wall time (s)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def tuning_curves(frequencies, responses, labels) -> Figure:
+    """Level (dB) and phase (cycles) of responses against frequency: tuning curves.
+
+    ``frequencies`` (Hz, > 0, increasing); ``responses``: one complex array per place, each
+    ``len(frequencies)`` long; ``labels``: one string each. The phase is unwrapped along
+    frequency from the lowest. The level axis shows the 80 dB below the highest peak.
+
+    Examples
+    --------
+    >>> f = np.geomspace(100.0, 1e4, 50)
+    >>> len(tuning_curves(f, [1 / (1 - (f / 1e3) ** 2 + 0.1j * f / 1e3)], ["x"]).axes)
+    2
+    """
+    frequencies = _positions("frequencies", frequencies)
+    if np.any(frequencies <= 0) or np.any(np.diff(frequencies) <= 0):
+        raise ValueError("frequencies must be > 0 Hz and increasing (a log axis)")
+    if not isinstance(responses, list | tuple) or not responses:
+        raise TypeError(f"responses must be a non-empty list of arrays, got {responses!r}"[:300])
+    responses = [_curve(f"responses[{i}]", r, len(frequencies)) for i, r in enumerate(responses)]
+    labels = _labels("labels", labels, len(responses))
+    fig = Figure(figsize=(6.4, 5.2), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    f = np.asarray(frequencies) / 1e3
+    for i, (r, label) in enumerate(zip(responses, labels, strict=True)):
+        colour = PALETTE[(i + 1) % len(PALETTE)]
+        top.semilogx(f, _db(r), color=colour, label=label)
+        bottom.semilogx(f, np.unwrap(np.angle(r)) / (2 * np.pi), color=colour, label=label)
+    top_db = max(float(np.nanmax(_db(r))) for r in responses)
+    top.set_ylim(top_db - 80, top_db + 5)      # 80 dB below the highest peak, as Fig. 3
+    top.set_ylabel("BM velocity / stapes velocity (dB)")
+    bottom.set_ylabel("phase (cycles)")
+    bottom.set_xlabel("frequency (kHz)")
+    ticks = [t for t in (0.25, 0.5, 1, 2, 4, 8, 16) if f.min() <= t <= f.max()]
+    bottom.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    bottom.xaxis.set_minor_formatter(NullFormatter())
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3, which="both")
+    top.legend(fontsize=8)
+    return fig
+
+
+def best_frequency_map(x, best, natural, labels=("best frequency (FE)",
+                                                 "natural frequency (Eq. 11)")) -> Figure:
+    """The tonotopic map: best frequency and natural frequency (Hz) against place (m).
+
+    Examples
+    --------
+    >>> x = np.array([0.01, 0.02])
+    >>> len(best_frequency_map(x, [4e3, 1e3], [4.5e3, 1.1e3]).axes[0].lines)
+    2
+    """
+    x = _positions("x", x)
+    best = check_array("best", best, (len(x),), finite=False)
+    natural = check_array("natural", natural, (len(x),))
+    labels = _labels("labels", labels, 2)
+    fig = Figure(figsize=(6, 4), layout="constrained")
+    ax = fig.subplots()
+    ax.semilogy(np.asarray(x) / MM, np.asarray(natural) / 1e3, "--", color=PALETTE[4],
+                label=labels[1])
+    ax.semilogy(np.asarray(x) / MM, np.asarray(best) / 1e3, "o", ms=3, color=PALETTE[5],
+                label=labels[0])
+    ax.set_xlabel("position from the stapes (mm)")
+    ax.set_ylabel("frequency (kHz)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     return fig

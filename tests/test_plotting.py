@@ -72,3 +72,20 @@ def test_zero_response_is_drawn_as_minus_infinity():
 def test_bad_input_names_the_argument(call, error, pattern):
     with pytest.raises(error, match=pattern):
         call()
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda: plotting.tuning_curves([1.0, 2.0], [], ["a"]), TypeError,
+     "responses must be a non-empty list"),
+    (lambda: plotting.tuning_curves([2.0, 1.0], [[1, 2]], ["a"]), ValueError,
+     "frequencies must be > 0 Hz and increasing"),
+    (lambda: plotting.tuning_curves([1.0, 2.0], [[1, 2, 3]], ["a"]), ValueError,
+     r"responses\[0\] must have shape"),
+    (lambda: plotting.tuning_curves([1.0, 2.0], [[1, 2]], ["a", "b"]), ValueError,
+     "labels must hold 1 labels"),
+    (lambda: plotting.best_frequency_map([0.01, 0.02], [1.0], [1.0, 2.0]), ValueError,
+     "best must have shape"),
+])
+def test_bad_tuning_plots(call, error, match):
+    with pytest.raises(error, match=match):
+        call()
