@@ -50,7 +50,7 @@ from .study import Study
 
 __all__ = ["Sentence", "Claim", "Outcome", "Outcomes", "ReproductionDrift", "ClaimError",
            "SENTENCES", "CRITERIA", "CLAIMS", "interval", "claim", "check", "check_all",
-           "show", "report_markdown", "counts", "STATUSES"]
+           "show", "counts", "STATUSES"]
 
 MM = 1e-3
 STATUSES = ("reproduced", "reading", "not reproduced")
@@ -953,10 +953,6 @@ def _fmt(v: float, unit: str) -> str:
     return f"{_num(v)} {unit}".strip()
 
 
-_TABLE_CSS = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.9em;"
-              "white-space:normal;overflow-wrap:break-word")
-
-
 class Outcomes(list):
     """Checked claims; shows itself in a notebook as a small table that wraps its text."""
 
@@ -971,28 +967,20 @@ class Outcomes(list):
         """
         import html
 
-        head = ("claim", "paper", "here", "accepted (why)", "reading", "status")
-        widths = (26, 10, 10, 23, 15, 16)
+        head = ["claim", "paper", "here", "accepted (why)", "reading", "status"]
+        widths = [26, 10, 10, 23, 15, 16]
         if numbered:
-            head, widths = ("#", *head), (4, 24, 9, 9, 22, 15, 17)
-        cols = "".join(f'<col style="width:{w}%">' for w in widths)
-        rows = ["<tr>" + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
-                + "</tr>"]
+            head, widths = ["#", *head], [4, 24, 9, 9, 22, 15, 17]
+        rows = []
         for i, o in enumerate(self, 1):
             cells = o.cells()
             status = html.escape(cells[-1])
             if links and o.claim.chapter:
                 status = f'<a href="{o.claim.chapter}.html">{status}</a>'
-            cells[-1] = f"<b>{status}</b>"
-            if numbered:
-                cells = [str(i), *cells]
-            last = len(cells) - 1
-            rows.append("<tr>" + "".join(
-                f'<td style="vertical-align:top;text-align:left">'
-                f'{c if j == last else html.escape(c)}</td>'
-                for j, c in enumerate(cells)) + "</tr>")
-        return (f'<table class="claims" style="{_TABLE_CSS}"><colgroup>{cols}</colgroup>'
-                + "".join(rows) + "</table>")
+            cells[-1] = status
+            rows.append([str(i), *cells] if numbered else cells)
+        bold = [[j == len(r) - 1 for j in range(len(r))] for r in rows]
+        return q.html_table(head, rows, widths, bold=bold, raw_last=True, css_class="claims")
 
     def __str__(self) -> str:
         return "\n\n".join(str(o) for o in self)
@@ -1045,22 +1033,6 @@ def check_all(study: Study, keys=None) -> Outcomes:
 def show(study: Study, *keys: str) -> Outcomes:
     """:func:`check` the claims ``keys``; in a notebook the result shows as a table."""
     return check_all(study, list(keys))
-
-
-def report_markdown(outcomes) -> str:
-    """The reproduction report: one MyST-Markdown table row per outcome.
-
-    Columns: claim (where and meaning), paper, this book, accepted interval and why,
-    reading, status with a link ({doc} role) to the chapter that explains it.
-    """
-    head = ["| # | claim | paper | here | accepted (why) | reading | status |",
-            "| --- | --- | --- | --- | --- | --- | --- |"]
-    rows = []
-    for i, o in enumerate(outcomes, 1):
-        cells = o.cells()
-        cells[-1] = f"**{{doc}}`{o.status} <{o.claim.chapter}>`**"
-        rows.append("| " + " | ".join([str(i)] + [x.replace("|", "/") for x in cells]) + " |")
-    return "\n".join(head + rows)
 
 
 def counts(outcomes) -> dict[str, int]:

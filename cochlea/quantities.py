@@ -34,7 +34,7 @@ __all__ = ["NEAR_FIELD", "BASAL_WINDOW", "MM", "near_field_decay", "departure", 
            "added_mass_grid", "added_mass_eq8", "added_mass_exact_3d", "largest_re_k",
            "elements_per_wavelength", "backward_level", "ReadingsMatrix", "readings_matrix",
            "ReKConvergence", "re_k_convergence", "median_level_difference", "launch_offsets",
-           "iteration_study"]
+           "iteration_study", "html_table"]
 
 MM = 1e-3
 #: Where comparisons "from the base" start, m (see the module docstring).
@@ -224,72 +224,85 @@ class ReadingsMatrix:
         j = int(np.argmin(dist))
         return self.readings[j], float(vals[j]), float(dist[j])
 
-    def to_markdown(self, sentences: dict | None = None) -> str:
-        """A Markdown table: one row per quantity, one column per reading, then the paper's.
+    def cells(self, sentences: dict | None = None) -> tuple[list[str], list[list[str]]]:
+        """``(head, rows)`` of the table: one row per quantity, one column per reading.
 
         ``sentences``: :data:`cochlea.claims.SENTENCES` (anything with ``stated`` and
         ``accept`` per key); with it, a column gives the paper's value as stated, entries
-        inside their row's interval are set in bold, and a last column names the readings
-        inside it, or the closest reading and how far outside it lies.
+        inside their row's interval are marked ``**...**``, and a last column names the
+        readings inside it, or the closest reading and how far outside it lies.
         """
         head = ["quantity"] + [r.short for r in self.readings]
         if sentences:
             head += ["paper", "closest"]
-        out = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+        rows = []
         for (label, unit, key), vals in zip(self.rows, self.values, strict=True):
             sentence = sentences.get(key) if sentences and key else None
             acc = sentence.accept if sentence is not None else None
+            inside = [acc is not None and not np.isnan(v) and acc[0] <= v <= acc[1]
+                      for v in vals]
             cells = [f"{label} ({unit})" if unit else label]
-            for v in vals:
-                text = "never within" if np.isnan(v) else f"{v:.3g}"
-                inside = acc is not None and not np.isnan(v) and acc[0] <= v <= acc[1]
-                cells.append(f"**{text}**" if inside else text)
+            cells += [f"**{t}**" if ins else t for t, ins in
+                      zip(["never within" if np.isnan(v) else f"{v:.3g}" for v in vals],
+                          inside, strict=True)]
             if sentences:
                 cells.append(sentence.stated if sentence is not None else "—")
+                names = [r.short for r, ins in zip(self.readings, inside, strict=True) if ins]
                 if acc is None:
                     cells.append("")
+                elif len(names) == len(self.readings):
+                    cells.append("inside: every reading")
+                elif names:
+                    cells.append("inside: " + "; ".join(names))
                 else:
-                    inside = [r.short for r, v in zip(self.readings, vals, strict=True)
-                              if acc[0] <= v <= acc[1]]
                     r, _, d = self.closest(label, acc)
-                    if len(inside) == len(self.readings):
-                        cells.append("inside: every reading")
-                    elif inside:
-                        cells.append("inside: " + "; ".join(inside))
-                    else:
-                        cells.append(f"{r.short}, {d:.2g} {unit} outside".replace("  ", " "))
-            out.append("| " + " | ".join(cells) + " |")
-        return "\n".join(out)
+                    cells.append(f"{r.short}, {d:.2g} {unit} outside".replace("  ", " "))
+            rows.append(cells)
+        return head, rows
+
+    def to_markdown(self, sentences: dict | None = None) -> str:
+        """The table of :meth:`cells` as Markdown (inside entries in bold)."""
+        head, rows = self.cells(sentences)
+        out = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+        return "\n".join(out + ["| " + " | ".join(r) + " |" for r in rows])
 
     def to_html(self, sentences: dict | None = None) -> str:
-        """The table of :meth:`to_markdown` as HTML that fits the page's width.
-
-        The cells wrap (fixed layout, small type), so the table reads without horizontal
-        scrolling; entries inside the paper's interval are bold.
-        """
-        import html
-
-        md = self.to_markdown(sentences).splitlines()
-        head = [c.strip() for c in md[0].strip("|").split("|")]
-        body = [[c.strip() for c in line.strip("|").split("|")] for line in md[2:]]
-
-        def cell(text, tag="td"):
-            bold = text.startswith("**") and text.endswith("**")
-            text = html.escape(text.strip("*") if bold else text)
-            return f"<{tag} style=\"{_CELL}\">{'<b>' + text + '</b>' if bold else text}</{tag}>"
-
-        rows = ["<tr>" + "".join(cell(h, "th") for h in head) + "</tr>"]
-        rows += ["<tr>" + "".join(cell(c) for c in r) + "</tr>" for r in body]
+        """The table of :meth:`cells` as HTML that fits the page's width (:func:`html_table`)."""
+        head, rows = self.cells(sentences)
         n = len(head)
-        cols = f'<col style="width:{22 if n > 2 else 50}%">' + "".join(
-            f'<col style="width:{78 / (n - 1):.1f}%">' for _ in range(n - 1))
-        return (f'<table class="readings" style="{_TABLE}"><colgroup>{cols}</colgroup>'
-                + "".join(rows) + "</table>")
+        widths = [22] + [78 / (n - 1)] * (n - 1)
+        bold = [[c.startswith("**") for c in r] for r in rows]
+        rows = [[c.strip("*") for c in r] for r in rows]
+        return html_table(head, rows, widths, bold=bold, css_class="readings",
+                          font_size="0.8em")
 
 
-_TABLE = ("border-collapse:collapse;width:100%;table-layout:fixed;font-size:0.8em;"
-          "white-space:normal;overflow-wrap:break-word")
-_CELL = "vertical-align:top;text-align:left;padding:2px 4px;border-bottom:1px solid #ddd"
+def html_table(head, rows, widths, *, bold=None, raw_last: bool = False,
+               css_class: str = "table", font_size: str = "0.9em") -> str:
+    """A small HTML table whose cells wrap, so it reads without horizontal scrolling.
+
+    ``widths``: column widths in percent; ``bold``: per-cell flags; ``raw_last``: the last
+    column is HTML already (not escaped). Shared by the readings matrix and the claims.
+    """
+    import html
+
+    style = ("border-collapse:collapse;width:100%;table-layout:fixed;white-space:normal;"
+             f"overflow-wrap:break-word;font-size:{font_size}")
+    cell_style = ("vertical-align:top;text-align:left;padding:2px 4px;"
+                  "border-bottom:1px solid #ddd")
+    cols = "".join(f'<col style="width:{w:.1f}%">' for w in widths)
+
+    def cell(text, tag, b, raw):
+        text = text if raw else html.escape(text)
+        return f'<{tag} style="{cell_style}">{"<b>" + text + "</b>" if b else text}</{tag}>'
+
+    out = ["<tr>" + "".join(cell(h, "th", False, False) for h in head) + "</tr>"]
+    for i, r in enumerate(rows):
+        out.append("<tr>" + "".join(
+            cell(c, "td", bool(bold and bold[i][j]), raw_last and j == len(r) - 1)
+            for j, c in enumerate(r)) + "</tr>")
+    return (f'<table class="{css_class}" style="{style}"><colgroup>{cols}</colgroup>'
+            + "".join(out) + "</table>")
 
 
 def _rows():

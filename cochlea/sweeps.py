@@ -371,10 +371,11 @@ def _solve_chunk(model: BoxModel, frequencies, mesh: Mesh):
 
 
 def _workers(executor) -> int:
-    for attr in ("_max_workers",):
-        n = getattr(executor, attr, None)
-        if isinstance(n, int) and n > 0:
-            return n
+    """Workers of an executor: ``_max_workers`` (concurrent.futures), a Dask client's
+    threads, or 4 when neither is known."""
+    n = getattr(executor, "_max_workers", None)
+    if isinstance(n, int) and n > 0:
+        return n
     info = getattr(executor, "nthreads", None)          # distributed.Client
     if callable(info):
         try:

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-import yaml
+from book_build import is_notebook, toc_pages  # the one toc reader (tests/ on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
@@ -310,23 +310,6 @@ def serve(directory: Path):
 
 
 # ---- the book -----------------------------------------------------------------------------
-def toc_pages(book: Path = BOOK) -> list[str]:
-    """The pages of ``_toc.yml`` in order (names without suffix)."""
-    from book_build import toc_files  # the one toc reader (tests/ is on sys.path)
-
-    toc = yaml.safe_load((book / "_toc.yml").read_text(encoding="utf-8"))
-    return [re.sub(r"\.(md|ipynb)$", "", f) for f in toc_files(toc)]
-
-
-def is_notebook(page: str, book: Path = BOOK) -> bool:
-    """Whether a page's source is a notebook (a kernelspec in its front matter)."""
-    md = book / f"{page}.md"
-    if md.is_file():
-        text = md.read_text(encoding="utf-8")
-        return text.startswith("---") and "kernelspec" in text.split("\n---", 1)[0]
-    return (book / f"{page}.ipynb").is_file()
-
-
 def html_pages(html: Path) -> list[str]:
     """Every page of the built site (not its indexes), as paths relative to ``html``."""
     pages = []

@@ -168,11 +168,11 @@ def test_unknown_claim(study):
 def test_report_and_display(monkeypatch, study):
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 4.1))
     outs = claims.show(study, "fake", "h")
-    table = claims.report_markdown(outs).splitlines()
-    assert len(table) == 2 + len(outs)
     assert claims.counts(outs) == {"reproduced": 2, "reading": 0, "not reproduced": 0}
     html = outs._repr_html_()
     assert html.count("<tr>") == 1 + len(outs) and "overflow-wrap" in html
+    linked = outs.to_html(links=True, numbered=True)
+    assert '<a href="wavenumbers.html">' in linked and "<th" in linked and ">1</td>" in linked
     assert "Table 1 literally" in str(outs)
 
 

@@ -78,6 +78,9 @@ def test_readings_matrix(matrix):
     assert m.value("grid added mass", Reading(1, "added")) == pytest.approx(
         m.value("grid added mass", LITERAL) / 2, rel=1e-12)
     text = m.to_markdown(claims.SENTENCES)
+    html = m.to_html(claims.SENTENCES)
+    assert html.count("<tr>") == len(m.rows) + 1 and "overflow-wrap" in html
+    assert html.count("<b>") == text.count("**") // 2        # the same entries in bold
     assert text.count("\n") == len(m.rows) + 1 and "closest" in text
     with pytest.raises(ValueError, match="label must be one of"):
         m.value("no such row", LITERAL)
@@ -103,3 +106,9 @@ def test_claims_reject_bad_input():
         claims.check("h", None)
     with pytest.raises(ValueError, match="number must be a number"):
         claims.interval("about", "twenty")
+
+
+def test_near_field_justifies_comparisons_from_1_mm():
+    """NEAR_FIELD: beyond it the least attenuated of the other waves is below exp(-3)."""
+    level = quantities.near_field_decay(Study(), "fe_reading")
+    assert level < 20 * np.log10(np.exp(-3))          # observed -27.6 dB
