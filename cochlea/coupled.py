@@ -18,11 +18,21 @@ eigenproblem in ``K``, solved in companion form (LAPACK ``zggev``); the forward 
 ``k = sqrt(K)`` with ``Im k <= 0``. In vacuo its plate wave is the strip's closed form
 (:func:`cochlea.strip.closed_form`).
 
-This is the ``Delta -> 0`` limit of the WFE with the plate's unknowns on the face, which
-:func:`wfe_wavenumbers` computes for one uniform segment (the face carrying ``w, dw/dx,
-dw/dy`` of the plate's edge beside the pressures). The full FE model of the joined plate
-along the non-uniform cochlea, the WFE tracking along it and its decomposition are not
-built yet.
+This is the ``Delta -> 0`` limit of the WFE with the plate's unknowns on the face. Along
+the whole, non-uniform cochlea the joined plate is built by :func:`segments`: each segment's
+face carries the pressures *and* the plate edge's ``w, dw/dx, dw/dy`` (:class:`Faces`, the
+plate simply supported along its long edges and at both ends), and
+
+* :func:`solve` joins them into the full FE model (the block-tridiagonal elimination of
+  :func:`cochlea.fe.block_tridiagonal_solve`), with :func:`power_balance`;
+* :func:`analyse` computes each segment's waves (a pencil of size ``m + n_odd`` for the
+  face's ``m`` unknowns, ``n_odd`` of them the rotations ``dw/dx`` that change sign under the
+  segment's mirror) and tracks them along x as :func:`cochlea.wfe.analyse` does;
+* :func:`decompose` splits the FE response into them (Eqs. 33-38).
+
+:func:`faces_of` puts the paper's condensed segments (ratio 0: the slices not joined) into
+the same form, so that the same three functions reproduce :func:`cochlea.fe.solve`,
+:func:`cochlea.wfe.analyse` and :func:`cochlea.decomposition.decompose` to round-off.
 
 Examples
 --------
@@ -36,19 +46,35 @@ True
 from __future__ import annotations
 
 import math
+import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
+from .decomposition import Decomposition
 from .elements import bm_slice, linear_1d
+from .fe import _plate_loss, block_tridiagonal_solve
 from .mesh import Mesh
-from .parameters import BoxModel, check_frequency, check_instance, check_positions, check_real
+from .parameters import (
+    BoxModel,
+    _check_shapes,
+    _freeze,
+    _seal,
+    check_frequency,
+    check_index,
+    check_instance,
+    check_positions,
+    check_real,
+)
 from .partition import plate_stiffness
-from .segments import cross_section, radial_eigenvalue
-from .strip import _slice
+from .segments import Segments, cross_section, plate_modes, radial_eigenvalue, stapes_flux
+from .strip import _slice, closed_form
+from .wfe import AliasingWarning, _eig, _forward_lambda, _forward_waves, _track
 
 __all__ = ["beam_matrices", "wavenumbers", "wfe_wavenumbers", "propagating",
-           "propagating_waves"]
+           "propagating_waves", "Faces", "segments", "faces_of", "Response", "solve",
+           "power_balance", "FaceWaves", "analyse", "decompose", "flexural_wavenumber"]
 
 
 def beam_matrices(bm_width: float, n_elements: int):
@@ -166,17 +192,13 @@ def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
                     mesh: Mesh | None = None, length: float | None = None) -> np.ndarray:
     """Forward WFE wavenumbers of one segment with the joined plate's unknowns on its faces.
 
-    The segment (length ``Delta``, the model's section at ``x``, uniform) has the fluid of
-    :mod:`cochlea.segments` and the orthotropic plate of :mod:`cochlea.strip`, coupled as
-    there, and its face unknowns are the pressures *and* the plate edge's ``w, dw/dx,
-    dw/dy``. With ``lambda = 1 + nu`` the wave condition
-    ``(D_RL / lambda + D_LL + D_RR + lambda D_LR) u = 0`` becomes the quadratic
-    ``[D_RL + D_LL + D_RR + D_LR] + nu [D_LL + D_RR + 2 D_LR] + nu^2 D_LR``, so that a long
-    wave's small ``nu`` is computed without cancellation; its matrices are equilibrated
-    (the plate's rows exceed the fluid's by many orders of magnitude) and it is solved in
-    companion form; ``k = i log1p(nu) / Delta``, ``|lambda| < 1``, least attenuated first.
-    Arguments as :func:`wavenumbers`; ``length`` ``Delta`` in m, default ``B / (2 ny_bm)``.
-    As ``Delta -> 0`` the roots converge to :func:`wavenumbers` at second order.
+    The segment of :func:`segments` at ``x`` (length ``Delta``, the model's section there,
+    taken as uniform), its face unknowns the pressures *and* the plate edge's ``w, dw/dx,
+    dw/dy``, its waves those of :func:`analyse` (the pencil of :func:`_pairs`);
+    ``k = i log(lambda) / Delta``, ``|lambda| < 1``, least attenuated first. Arguments as
+    :func:`wavenumbers` (``ratio > 0``); ``length`` ``Delta`` in m, default
+    ``B / (2 ny_bm)``. As ``Delta -> 0`` the roots converge to :func:`wavenumbers` at second
+    order.
 
     Examples
     --------
@@ -186,37 +208,10 @@ def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
     >>> bool(abs(k[0] / wavenumbers(m, 1000.0, 10e-3, 0.1)[0] - 1) < 1e-3)
     True
     """
-    omega, x, e, mesh = _section_inputs(model, frequency, x, ratio, mesh)
-    ny = mesh.ny_bm
-    delta = (model.bm_width / (2 * ny) if length is None
+    _, x, e, mesh = _section_inputs(model, frequency, x, ratio, mesh)
+    delta = (model.bm_width / (2 * mesh.ny_bm) if length is None
              else check_real("length", length, 0.0, open_low=True))
-    cs = cross_section(model, mesh)
-    kx, mx = linear_1d(delta)
-    k0sq = (omega / model.sound_speed) ** 2
-    fluid = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)
-    sl = bm_slice(delta, model.bm_width, ny)
-    k_e, m_e, nfp = _slice(delta, model.bm_width, ny, e, scaled=False)
-    kappa = complex(plate_stiffness(model, x, frequency)) / radial_eigenvalue(sl)
-    a = kappa * k_e - omega**2 * model.bm_mass * m_e
-    nf, nodes = mesh.n_face, mesh.bm_face_nodes
-    s = np.zeros((2 * nfp, 2 * nf))
-    s[:, nodes] = sl.coupling[:, :ny + 1]
-    s[:, nf + nodes] = sl.coupling[:, ny + 1:]
-    d = np.block([[a, model.chambers * s], [model.rho * omega**2 * s.T, fluid]])
-    left = np.concatenate([np.arange(nfp), 2 * nfp + np.arange(nf)])
-    right = np.concatenate([nfp + np.arange(nfp), 2 * nfp + nf + np.arange(nf)])
-    dll, dlr = d[np.ix_(left, left)], d[np.ix_(left, right)]
-    drl, drr = d[np.ix_(right, left)], d[np.ix_(right, right)]
-    q0, q1, q2 = _balanced([drl + dll + drr + dlr, dll + drr + 2 * dlr, dlr])
-    n = len(left)
-    eye, zero = np.eye(n), np.zeros((n, n))
-    alpha, beta = scipy.linalg.eigvals(np.block([[zero, eye], [-q0, -q1]]),
-                                       np.block([[eye, zero], [zero, q2]]),
-                                       homogeneous_eigvals=True)
-    finite = np.abs(beta) > 1e-12 * np.abs(alpha)
-    nu = alpha[finite] / beta[finite]
-    nu = nu[np.abs(1 + nu) < 1]
-    k = 1j * np.log1p(nu) / delta
+    k = _pairs(segments(model, frequency, e, mesh, centres=[x], length=delta))[0][0]
     return k[np.argsort(-k.imag, kind="stable")]
 
 
@@ -260,3 +255,608 @@ def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
         k = np.sort_complex(k[propagating(k)])[:n_waves]
         out[i, :len(k)] = k
     return out
+
+
+# ---- the joined plate along the whole cochlea: segments, FE, WFE, decomposition ----------
+
+
+@dataclass(frozen=True)
+class Faces:
+    """Segments whose face carries pressures *and* plate DOFs, for FE, WFE and decomposition.
+
+    Each segment ``n`` has the dynamic stiffness ``blocks[n]`` (complex symmetric) on its
+    left-face then right-face unknowns, each face ``[p (n_face pressures, Pa); u (the plate
+    edge's free w, dw/dx, dw/dy, scaled by scale)]``. Built by :func:`segments` (the plate
+    joined along x) or :func:`faces_of` (the paper's condensed, locally reacting segments,
+    whose face holds the pressures only).
+
+    Attributes
+    ----------
+    model, mesh, frequency, ratio
+        ``frequency`` in Hz, ``ratio`` ``e = D_x / D_y`` (0 for :func:`faces_of`).
+    x : ndarray (n,)
+        Segment centres, m.
+    delta : float
+        Segment length, m.
+    blocks : ndarray (n, 2 m, 2 m)
+        Segment dynamic stiffness (Eqs. 15, 16, 18; the plate rows times ``rho w^2 / c``
+        so that it is symmetric), ``m`` unknowns a face.
+    sums : ndarray (n, m, m)
+        ``D_LL + D_LR`` with its fluid part ``(Delta/2)(Kyz - k0^2 Myz)`` formed directly
+        (no cancellation for long waves, as :func:`cochlea.wfe.face_blocks`).
+    odd : ndarray of int
+        Face unknowns that change sign under the mirror ``x -> -x`` (the plate's dw/dx).
+    fixed_first, fixed_last : ndarray of int
+        Face unknowns held at zero on the stapes face (x = 0) and the helicotrema face
+        (x = L).
+    drive : ndarray (m,)
+        Load on the stapes face for a unit stapes velocity (the nodal flux, Pa m).
+    recovery : ndarray (n, n_plate, 2 m)
+        The slice's plate DOFs (m and rad) from the segment's unknowns (Eq. 24).
+    modal : ndarray (n_plate,)
+        ``s`` with ``v_BM = 2 i w s^T w(n)`` (Eq. 22).
+    plate : ndarray (n_plate, n_plate)
+        The slice's stiffness for a unit bending stiffness (N m) on those DOFs.
+    loss : ndarray (n,)
+        ``Im`` of each slice's complex bending stiffness, N m (``D(n) eta`` passively).
+    """
+
+    model: BoxModel
+    mesh: Mesh
+    frequency: float
+    ratio: float
+    x: np.ndarray
+    delta: float
+    blocks: np.ndarray
+    sums: np.ndarray
+    odd: np.ndarray
+    fixed_first: np.ndarray
+    fixed_last: np.ndarray
+    drive: np.ndarray
+    recovery: np.ndarray
+    modal: np.ndarray
+    plate: np.ndarray
+    loss: np.ndarray
+
+    def __post_init__(self) -> None:
+        _freeze(self, ("x", "blocks", "sums", "odd", "fixed_first", "fixed_last", "drive",
+                       "recovery", "modal", "plate", "loss"))
+        n, m = len(self.x), self.sums.shape[-1]
+        p = self.modal.shape[0]
+        _check_shapes(self, (("blocks", (n, 2 * m, 2 * m)), ("sums", (n, m, m)),
+                             ("drive", (m,)), ("recovery", (n, p, 2 * m)),
+                             ("plate", (p, p)), ("loss", (n,))), f" for {n} segments")
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency, rad/s."""
+        return 2 * math.pi * self.frequency
+
+    @property
+    def n_unknowns(self) -> int:
+        """Unknowns a face, ``m``."""
+        return self.sums.shape[-1]
+
+    def slice_dofs(self, u_left: np.ndarray, u_right: np.ndarray) -> np.ndarray:
+        """Plate DOFs of every slice ``(n, n_plate, ...)`` from its faces' unknowns
+        ``(n, m, ...)`` (Eq. 24)."""
+        u = np.concatenate([u_left, u_right], axis=1)
+        if u.ndim == 3:
+            return self.recovery @ u
+        return np.einsum("nij,nj...->ni...", self.recovery, u)
+
+    def modal_velocity(self, w: np.ndarray) -> np.ndarray:
+        """``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs ``(n, n_plate, ...)``."""
+        return 2j * self.omega * np.einsum("i,ni...->n...", self.modal, w)
+
+
+def _ratio_of(ratio) -> float:
+    return check_real("ratio", ratio, 0.0)
+
+
+def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None,
+             centres=None, length: float | None = None) -> Faces:
+    """The segments of the box model with its BM joined along x into one orthotropic plate.
+
+    Each segment is the fluid of :mod:`cochlea.segments` and the slice of the orthotropic
+    plate of :mod:`cochlea.strip` under it (ACM elements, ``ny_bm`` across, strain energy
+    ``(D_y / 2)[e w_xx^2 + w_yy^2 + 2 sqrt(e) w_xy^2]``, Huber's twisting term), coupled as
+    in Eqs. (15), (16), (18). Neighbouring slices share their edge's ``w, dw/dx, dw/dy``,
+    which stand on the face beside the pressures; nothing is condensed. ``D_y(n)`` is
+    calibrated as in :func:`cochlea.segments.segment_stiffness` (the slice's radial mode has
+    the stiffness of Eq. 12), with the partition's complex stiffness
+    (:func:`cochlea.partition.plate_stiffness`). The plate rows are multiplied by
+    ``rho w^2 / c`` (``c = model.chambers``), which makes each segment's matrix complex
+    symmetric, and the plate DOFs are scaled (``w`` by one length, the rotations by it over
+    the element width) to the fluid's magnitude.
+
+    Boundary conditions of the plate: simply supported along its two long edges
+    (``y = 0, B``: ``w = 0``, as the paper's slices) and at its two ends, the stapes
+    (``x = 0``) and the helicotrema (``x = L``): ``w = 0`` (so ``dw/dy = 0``) there, the
+    rotation ``dw/dx`` free.
+
+    Parameters
+    ----------
+    model : BoxModel
+    frequency : float
+        Hz.
+    ratio : float
+        ``e = D_x / D_y``, finite and > 0. (At ``e = 0`` the slices are not joined: the
+        paper's locally reacting BM is :func:`faces_of` of its segments.)
+    mesh : Mesh, optional
+        Default ``Mesh()``.
+    centres : array_like, optional
+        Segment centres (m), default the mesh's; each segment is the section there.
+    length : float, optional
+        Segment length (m), default the mesh's spacing (other values for single-segment
+        wave analyses, as :func:`wfe_wavenumbers`).
+
+    Returns
+    -------
+    Faces
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> f = segments(BoxModel(bm_mass=0.2), 1000.0, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
+    ...              nz=1))
+    >>> f.blocks.shape, f.n_unknowns, f.odd.tolist()     # 6 pressures + dw/dx, dw/dy x 2
+    ((256, 18, 18), 9, [6])
+    """
+    check_instance("model", model, BoxModel)
+    omega = 2 * math.pi * check_frequency(frequency)
+    e = check_real("ratio", ratio, 0.0)
+    mesh = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
+    mesh.check_fits(model)
+    delta = (mesh.spacing(model) if length is None
+             else check_real("length", length, 0.0, open_low=True))
+    x = mesh.x_centres(model) if centres is None else check_positions(centres, model.length)
+    ny, nf, nodes = mesh.ny_bm, mesh.n_face, mesh.bm_face_nodes
+    cs = cross_section(model, mesh)
+    kx, mx = linear_1d(delta)
+    k0sq = (omega / model.sound_speed) ** 2
+    fluid = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)
+    sl = bm_slice(delta, model.bm_width, ny)
+    k_e, m_e, nfp = _slice(delta, model.bm_width, ny, e, scaled=False)
+    kappa = plate_stiffness(model, x, frequency) / radial_eigenvalue(sl)      # (n,) N m
+    if e > 0:
+        _check_resolved(model, frequency, e, kappa.real, delta)     # kappa: D_y(n), N m
+    a = kappa[:, None, None] * k_e - omega**2 * model.bm_mass * m_e
+    # plate DOF scales: w by sigma, rotations by sigma / h (fluid-sized entries)
+    comp = sl.free_dofs[:nfp] % 3
+    h = model.bm_width / ny
+    fold = model.rho * omega**2 / model.chambers
+    sigma = math.sqrt(np.abs(fluid).max() / (fold * np.median(np.abs(a).max(axis=(1, 2)))))
+    t = np.where(comp == 0, sigma, sigma / h)
+    t2 = np.concatenate([t, t])
+    m = nf + nfp
+    n = len(x)
+    pl = np.r_[nf:m, m + nf:2 * m]                        # plate unknowns of the segment
+    pp = np.r_[0:nf, m:m + nf]                            # pressure unknowns
+    bm = np.concatenate([nodes, m + nodes])               # the pressures on the BM
+    d = np.zeros((n, 2 * m, 2 * m), dtype=complex)
+    d[(slice(None), *np.ix_(pp, pp))] = fluid
+    d[(slice(None), *np.ix_(pl, pl))] = fold * (t2[:, None] * a * t2[None, :])
+    cpl = model.rho * omega**2 * t2[:, None] * sl.coupling         # (2 nfp, 2 (ny + 1))
+    d[(slice(None), *np.ix_(pl, bm))] = cpl
+    d[(slice(None), *np.ix_(bm, pl))] = cpl.T
+    sums = d[:, :m, :m] + d[:, :m, m:]
+    sums[:, :nf, :nf] = (delta / 2) * (cs.stiffness - k0sq * cs.mass)
+    recovery = np.zeros((2 * nfp, 2 * m))
+    recovery[np.arange(2 * nfp), pl] = t2
+    ends = nf + np.flatnonzero(comp != 1)                 # w = 0 (so dw/dy = 0) at the ends
+    drive = np.zeros(m, dtype=complex)
+    drive[:nf] = 1j * omega * model.rho * cs.face_area
+    return Faces(
+        model=model, mesh=mesh, frequency=float(frequency), ratio=e, x=_seal(x),
+        delta=float(delta), blocks=_seal(d), sums=_seal(sums),
+        odd=_seal(nf + np.flatnonzero(comp == 1)), fixed_first=_seal(ends),
+        fixed_last=_seal(np.concatenate([np.arange(nf), ends])), drive=_seal(drive),
+        recovery=_seal(np.broadcast_to(recovery, (n,) + recovery.shape)),
+        modal=_seal(sl.modal), plate=_seal(k_e), loss=_seal(np.imag(kappa)))
+
+
+def flexural_wavenumber(model: BoxModel, frequency: float, ratio: float, x) -> np.ndarray:
+    """The in-vacuo plate's first radial waves at ``x`` (m), rad/m, ``(len(x), 2)``.
+
+    The two forward roots of the strip's closed form (:func:`cochlea.strip.closed_form`)
+    with the plate's radial bending stiffness there, ``D_y = Re kappa(x) / (pi / B)^4``:
+    ``[:, 0]`` the flexural wave (propagating above the local resonance), ``[:, 1]`` its
+    evanescent partner, whose near field at the plate's ends decays over ``1 / |k|``. The
+    fluid's added mass makes the loaded flexural wave shorter still: a lower bound on what
+    the mesh must resolve. ``ratio > 0``; ``frequency`` in Hz.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel
+    >>> k = flexural_wavenumber(BoxModel(bm_mass=0.2), 1e3, 1.0, [1e-3, 30e-3])
+    >>> bool(k[0, 0].real == 0 and k[1, 0].real > 1e4)   # evanescent basally, then a wave
+    True
+    """
+    check_instance("model", model, BoxModel)
+    check_frequency(frequency)
+    check_real("ratio", ratio, 0.0, open_low=True)
+    x = check_positions(x, model.length)
+    d_y = np.real(plate_stiffness(model, x, frequency)) / (math.pi / model.bm_width) ** 4
+    return _flexural(model, frequency, ratio, d_y)
+
+
+def _flexural(model, frequency, e, d_y) -> np.ndarray:
+    return np.array([closed_form(e, frequency, model.bm_width, model.bm_mass, float(d))
+                     for d in d_y])
+
+
+def _check_resolved(model, frequency, e, d_y, delta) -> None:
+    """Warn (AliasingWarning) if the plate's flexural wave has fewer than 4 segments a
+    wavelength, or its evanescent near field decays within ``Delta / pi``."""
+    k = _flexural(model, frequency, e, d_y)
+    wave, near = np.abs(k[:, 0].real).max() * delta, np.abs(k[:, 1]).max() * delta
+    if wave > np.pi / 2 or near > np.pi:
+        warnings.warn(
+            f"the joined plate at ratio={e} is not resolved by segments of {delta:.3g} m (in "
+            f"vacuo: flexural |Re k| Delta up to {wave:.2f}, bound pi/2; near field "
+            f"|k| Delta up to {near:.2f}, bound pi); refine the mesh (nx) or take a larger "
+            "ratio", AliasingWarning, stacklevel=3)
+
+
+def faces_of(seg: Segments) -> Faces:
+    """The paper's condensed segments (:func:`cochlea.segments.segment_stiffness`) as
+    :class:`Faces`: the locally reacting BM, ratio 0, its face the pressures only.
+
+    Through :func:`solve`, :func:`analyse` and :func:`decompose` they give
+    :func:`cochlea.fe.solve`, :func:`cochlea.wfe.analyse` and
+    :func:`cochlea.decomposition.decompose` to round-off.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, segments as sg
+    >>> seg = sg.segment_stiffness(BoxModel(bm_mass=0.2), 1e3, Mesh(nx=256, ny_bm=1,
+    ...                            ny_rest=1, nz=1))
+    >>> f = faces_of(seg)
+    >>> f.n_unknowns, f.odd.size, f.ratio
+    (6, 0, 0.0)
+    """
+    check_instance("seg", seg, Segments, "the Segments of cochlea.segments.segment_stiffness")
+    from .wfe import face_blocks
+
+    nf = seg.mesh.n_face
+    sums = face_blocks(seg)[0]
+    recovery = np.zeros((seg.n,) + seg.recovery.shape[1:2] + (2 * nf,), dtype=complex)
+    recovery[:, :, seg.bm_index] = seg.recovery
+    sl = plate_modes(seg.model, seg.mesh)[0]
+    return Faces(
+        model=seg.model, mesh=seg.mesh, frequency=seg.frequency, ratio=0.0, x=seg.x,
+        delta=seg.mesh.spacing(seg.model), blocks=_seal(seg.dense()), sums=sums,
+        odd=_seal(np.zeros(0, dtype=int)), fixed_first=_seal(np.zeros(0, dtype=int)),
+        fixed_last=_seal(np.arange(nf)),
+        drive=_seal(stapes_flux(seg.model, seg.frequency, seg.mesh)),
+        recovery=_seal(recovery), modal=seg.modal, plate=_seal(sl.stiffness),
+        loss=_seal(_plate_loss(seg)))
+
+
+def _faces(faces) -> Faces:
+    return check_instance("faces", faces, Faces,
+                          "the Faces of cochlea.coupled.segments or faces_of")
+
+
+@dataclass(frozen=True)
+class Response:
+    """The FE response of :class:`Faces` to a unit stapes velocity (1 m/s).
+
+    Attributes
+    ----------
+    x : ndarray (n,)
+        Segment centres, m.
+    v_bm : ndarray (n,)
+        Modal BM velocity (Eq. 22), m/s per m/s.
+    u : ndarray (n + 1, m)
+        Every face's unknowns (pressures Pa, scaled plate DOFs), per m/s.
+    w : ndarray (n, n_plate)
+        Plate DOFs of each slice (m and rad), per m/s.
+    faces : Faces
+    """
+
+    x: np.ndarray
+    v_bm: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    faces: Faces
+
+    def __post_init__(self) -> None:
+        _faces(self.faces)
+        _freeze(self, ("x", "v_bm", "u", "w"))
+        n, m = len(self.faces.x), self.faces.n_unknowns
+        _check_shapes(self, (("x", (n,)), ("v_bm", (n,)), ("u", (n + 1, m)),
+                             ("w", (n, self.faces.modal.shape[0]))))
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Nodal pressures of every face ``(n + 1, n_face)``, Pa per m/s."""
+        return self.u[:, :self.faces.mesh.n_face]
+
+    def face_flux(self) -> tuple[np.ndarray, np.ndarray]:
+        """Generalised loads ``(f_L(n), f_R(n))`` of every segment, ``blocks[n] u``."""
+        m = self.faces.n_unknowns
+        u = np.concatenate([self.u[:-1], self.u[1:]], axis=1)
+        f = np.einsum("nij,nj->ni", self.faces.blocks, u)
+        return f[:, :m], f[:, m:]
+
+
+def solve(faces: Faces) -> Response:
+    """The FE response of the joined segments to a unit stapes velocity (Eqs. 18-22).
+
+    The segments are joined face to face (``diag = D_RR(n-1) + D_LL(n)``, ``upper =
+    D_LR(n)``) into one block-tridiagonal system of the ``n + 1`` faces' unknowns, the
+    stapes drives the first face's pressures (``q = i w rho V_s int N dS``), the fixed
+    unknowns (:attr:`Faces.fixed_first`, :attr:`Faces.fixed_last`: the plate's ends, the
+    helicotrema's zero pressure) are held at zero, and it is solved by
+    :func:`cochlea.fe.block_tridiagonal_solve`; then the plate DOFs and the modal BM
+    velocity (Eqs. 22, 24).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> faces = segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
+    ...                  nz=1))
+    >>> res = solve(faces)
+    >>> p_in, p_loss = power_balance(res)
+    >>> bool(abs(p_loss / p_in - 1) < 1e-8)
+    True
+    """
+    _faces(faces)
+    if faces.odd.size and faces.ratio == 0:
+        raise ValueError("faces: the joined plate at ratio 0 has no stiffness in its "
+                         "rotations dw/dx, and its FE response a spurious layer at the "
+                         "stapes; the locally reacting BM (ratio 0) is "
+                         "faces_of(cochlea.segments.segment_stiffness(...)), or take a "
+                         "ratio > 0")
+    m, n = faces.n_unknowns, len(faces.x)
+    d = faces.blocks
+    diag = np.zeros((n + 1, m, m), dtype=complex)
+    diag[:-1] += d[:, :m, :m]
+    diag[1:] += d[:, m:, m:]
+    upper = d[:, :m, m:].copy()
+    rhs = np.zeros((n + 1, m), dtype=complex)
+    rhs[0] = faces.drive
+    for face, fixed in ((0, faces.fixed_first), (n, faces.fixed_last)):
+        diag[face][fixed, :] = 0
+        diag[face][:, fixed] = 0
+        diag[face][fixed, fixed] = 1
+        rhs[face, fixed] = 0
+    upper[0][faces.fixed_first, :] = 0
+    upper[-1][:, faces.fixed_last] = 0
+    u = block_tridiagonal_solve(diag, upper, rhs)
+    if not np.all(np.isfinite(u)):
+        raise ValueError(f"the FE system at frequency={faces.frequency!r} Hz gave a "
+                         "non-finite solution (singular system?)")
+    w = faces.slice_dofs(u[:-1], u[1:])
+    return Response(x=faces.x, v_bm=_seal(faces.modal_velocity(w)), u=_seal(u), w=_seal(w),
+                    faces=faces)
+
+
+def power_balance(res: Response) -> tuple[float, float]:
+    """Power from the stapes and power dissipated in the plate, W (as
+    :func:`cochlea.fe.power_balance`; the fluid is lossless, so the two are equal).
+
+    ``c (1/2) Re(p^H int N V_s dS)`` against ``(w / 2) sum_n Im(D(n)) w(n)^H K w(n)`` with
+    ``K`` the slice's stiffness for unit bending stiffness (the orthotropic one of ratio
+    ``e`` for the joined plate).
+    """
+    check_instance("res", res, Response, "the Response of cochlea.coupled.solve")
+    f = res.faces
+    area = cross_section(f.model, f.mesh).face_area
+    p_in = f.model.chambers * 0.5 * float(np.real(np.conj(res.pressure[0]) @ area))
+    energy = np.einsum("ni,ij,nj->n", res.w.conj(), f.plate, res.w).real
+    return p_in, 0.5 * f.omega * float(np.sum(f.loss * energy))
+
+
+@dataclass(frozen=True)
+class FaceWaves:
+    """The waves of every segment of :class:`Faces`, forward waves tracked along x.
+
+    As :class:`cochlea.wfe.Waves`, with a face of ``m`` unknowns; a wave's backward partner
+    has the mirrored shape (``dw/dx`` of opposite sign), so both are kept.
+
+    Attributes
+    ----------
+    x : ndarray (n,)
+        Segment centres, m.
+    k : ndarray (n, m)
+        Forward wavenumbers (Eq. 32), rad/m; column 0 least attenuated at the base.
+    lam : ndarray (n, m)
+        ``lambda = exp(-i k Delta)``, ``|lambda| <= 1``.
+    phi, phi_backward : ndarray (n, m, m)
+        Left-face unknowns of each forward / backward wave (unit 2-norm forward).
+    q_forward, q_backward : ndarray (n, m, m)
+        Their left-face loads ``(D_LL + lambda^{+-1} D_LR) phi``.
+    norm : ndarray (n, m)
+        ``q_backward^T phi - phi_backward^T q_forward``: the symplectic normalisation.
+    faces : Faces
+    """
+
+    x: np.ndarray
+    k: np.ndarray
+    lam: np.ndarray
+    phi: np.ndarray
+    phi_backward: np.ndarray
+    q_forward: np.ndarray
+    q_backward: np.ndarray
+    norm: np.ndarray
+    faces: Faces
+
+    def __post_init__(self) -> None:
+        _faces(self.faces)
+        _freeze(self, ("x", "k", "lam", "phi", "phi_backward", "q_forward", "q_backward",
+                       "norm"))
+        n, m = len(self.faces.x), self.faces.n_unknowns
+        _check_shapes(self, (("k", (n, m)), ("lam", (n, m)), ("norm", (n, m)),
+                             *((a, (n, m, m)) for a in ("phi", "phi_backward", "q_forward",
+                                                        "q_backward"))))
+
+    def amplitudes(self, u: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Forward and backward amplitudes ``(n, m)`` of the face states ``[u; f]``
+        ``(n, m)`` (Eqs. 34-36), by the closed-form left eigenvectors."""
+        pu = np.einsum("nkj,nk->nj", self.q_backward, u)
+        pf = np.einsum("nkj,nk->nj", self.phi_backward, f)
+        qu = np.einsum("nkj,nk->nj", self.q_forward, u)
+        qf = np.einsum("nkj,nk->nj", self.phi, f)
+        return (pu - pf) / self.norm, (qf - qu) / self.norm
+
+    def bm_velocity(self, which: str = "forward") -> np.ndarray:
+        """Modal BM velocity (Eq. 22) of each wave with its unknowns ``phi`` on the left
+        face and ``lambda^{+-1} phi`` on the right, ``(n, m)``."""
+        if which not in ("forward", "backward"):
+            raise ValueError(f"which must be 'forward' or 'backward', got {which!r}")
+        phi, lam = ((self.phi, self.lam) if which == "forward"
+                    else (self.phi_backward, 1 / self.lam))
+        w = self.faces.slice_dofs(phi, phi * lam[:, None, :])
+        return self.faces.modal_velocity(w)
+
+    def share(self, dec: Decomposition, column: int, window) -> float:
+        """RMS share of forward wave ``column`` in the FE response over ``window`` (m):
+        ``||v_column|| / ||v_total||`` on the segment centres inside it."""
+        column = check_index("column", column, self.k.shape[1])
+        sel = (dec.x > window[0]) & (dec.x < window[1])
+        if not sel.any():
+            raise ValueError(f"window must hold at least one segment centre, got {window}")
+        return float(np.linalg.norm(dec.forward[sel, column])
+                     / np.linalg.norm(dec.total[sel]))
+
+
+def _pairs(faces: Faces):
+    """Untracked forward waves of every segment: ``k, lam, phi, phi_b, qf, qb, norm``.
+
+    Without odd unknowns (the locally reacting segments) this is
+    :func:`cochlea.wfe._forward_waves`, Zhong's half-size problem. With them (``P`` the
+    mirror, ``-1`` on the odd unknowns), ``D_RR = P D_LL P`` and ``D_RL = P D_LR P``, the
+    wave condition divided by ``lambda`` splits into even (E) and odd (O) unknowns,
+
+        [[S_E + mu A, eta B], [eta C, S_O + mu D]] phi = 0,
+
+    ``mu = lambda + 1/lambda = 2 + nu``, ``eta = lambda - 1/lambda``, ``S = D_LL + P D_LL P``
+    and ``[[A, B], [C, D]] = D_LR``. With ``phi_O = eta chi`` and ``xi = nu chi`` it is the
+    linear pencil of size ``m + n_odd``
+
+        [[2 s_E, 0, 4 B], [C, 2 s_O, 0], [0, 0, I]] z = -nu [[A, 0, B], [0, D, 0], [0, -I, 0]] z,
+
+    (``s = D_LL + D_LR``, formed without cancellation), solved for ``1 / nu`` (LAPACK
+    ``zgeev`` on the batch); its ``n_odd`` infinite ``nu`` (the zero ``1 / nu`` of smallest
+    modulus) are dropped. The forward wave has ``phi_O = eta chi``, its backward partner
+    ``-eta chi``.
+    """
+    m = faces.n_unknowns
+    d = faces.blocks
+    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums
+    what = f"the WFE eigenproblem at frequency={faces.frequency} Hz"
+    odd = faces.odd
+    if odd.size == 0:
+        k, lam, phi, qf, qb, norm = _forward_waves(ll, c, s, faces.delta, what)
+        return k, lam, phi, phi, qf, qb, norm
+    even = np.setdiff1d(np.arange(m), odd)
+    ne, no = len(even), len(odd)
+    n = len(faces.x)
+    ix = np.ix_
+    l0 = np.zeros((n, m + no, m + no), dtype=complex)
+    l1 = np.zeros_like(l0)
+    e_, o_, x_ = np.arange(ne), ne + np.arange(no), m + np.arange(no)
+    l0[(slice(None), *ix(e_, e_))] = 2 * s[(slice(None), *ix(even, even))]
+    l0[(slice(None), *ix(e_, x_))] = 4 * c[(slice(None), *ix(even, odd))]
+    l0[(slice(None), *ix(o_, e_))] = c[(slice(None), *ix(odd, even))]
+    l0[(slice(None), *ix(o_, o_))] = 2 * s[(slice(None), *ix(odd, odd))]
+    l0[:, x_, x_] = 1
+    l1[(slice(None), *ix(e_, e_))] = c[(slice(None), *ix(even, even))]
+    l1[(slice(None), *ix(e_, x_))] = c[(slice(None), *ix(even, odd))]
+    l1[(slice(None), *ix(o_, o_))] = c[(slice(None), *ix(odd, odd))]
+    l1[:, x_, o_] = -1
+    theta, z = _eig(-np.linalg.solve(l0, l1))
+    keep = np.sort(np.argsort(-np.abs(theta), axis=1)[:, :m], axis=1)
+    theta = np.take_along_axis(theta, keep, axis=1)
+    z = np.take_along_axis(z, keep[:, None, :], axis=2)
+    lam, log_lam = _forward_lambda(1 / theta)
+    eta = (lam - 1 / lam)[:, None, :]
+    p_e, p_o = z[:, e_], eta * z[:, o_]
+    scale = np.sqrt(np.sum(np.abs(p_e) ** 2, axis=1) + np.sum(np.abs(p_o) ** 2, axis=1))
+    p_e, p_o = p_e / scale[:, None, :], p_o / scale[:, None, :]
+    phi = np.zeros((n, m, m), dtype=complex)
+    phi[:, even] = p_e
+    phi_b = phi.copy()
+    phi[:, odd], phi_b[:, odd] = p_o, -p_o
+    # D phi = D_E phi_E + D_O phi_O and D phi_b = D_E phi_E - D_O phi_O
+    ll_e, ll_o = ll[:, :, even] @ p_e, ll[:, :, odd] @ p_o
+    c_e, c_o = c[:, :, even] @ p_e, c[:, :, odd] @ p_o
+    lam_ = lam[:, None, :]
+    qf = ll_e + ll_o + lam_ * (c_e + c_o)
+    qb = ll_e - ll_o + (c_e - c_o) / lam_
+    norm = np.sum(qb * phi, axis=1) - np.sum(phi_b * qf, axis=1)
+    k = 1j * log_lam / faces.delta
+    if not np.all(np.isfinite(k)):
+        raise ValueError(f"{what} gave non-finite wavenumbers (singular segment matrices?)")
+    return k, lam, phi, phi_b, qf, qb, norm
+
+
+def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
+    """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
+
+    The waves of :class:`Faces` (:func:`_pairs`), followed from segment to segment as
+    :func:`cochlea.wfe.analyse` does (:func:`cochlea.wfe._track`), column 0 the least
+    attenuated at the base. ``track=False``: each segment's own order by ``Im k``.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> faces = segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
+    ...                  nz=1))
+    >>> waves = analyse(faces)
+    >>> waves.k.shape, bool(np.all(waves.k.imag <= 0))
+    ((256, 9), True)
+    """
+    _faces(faces)
+    if not isinstance(track, bool | np.bool_):
+        raise TypeError(f"track must be True or False, got {type(track).__name__} {track!r}")
+    k, lam, phi, phi_b, qf, qb, norm = _pairs(faces)
+    order0 = np.argsort(-k[0].imag, kind="stable")
+    order = (_track(phi, qf, qb, norm, order0, phi_b) if track
+             else np.argsort(-k.imag, axis=1, kind="stable"))
+    take = np.take_along_axis
+    cols = order[:, None, :]
+    k_t = take(k, order, axis=1)
+    resolved = np.abs(take(lam, order, axis=1)) > 0.5
+    if np.any(resolved & (np.abs(k_t.real) * faces.delta > np.pi / 2)):
+        warnings.warn(
+            f"a resolved wave has |Re k| Delta > pi/2 at frequency={faces.frequency} Hz, "
+            f"ratio={faces.ratio}: fewer than 4 elements per wavelength (the plate's "
+            "flexural wave, whose wavenumber grows as ratio^(-1/4)); refine the mesh (nx)",
+            AliasingWarning, stacklevel=2)
+    return FaceWaves(x=faces.x, k=_seal(take(k, order, axis=1)),
+                     lam=_seal(take(lam, order, axis=1)), phi=_seal(take(phi, cols, axis=2)),
+                     phi_backward=_seal(take(phi_b, cols, axis=2)),
+                     q_forward=_seal(take(qf, cols, axis=2)),
+                     q_backward=_seal(take(qb, cols, axis=2)),
+                     norm=_seal(take(norm, order, axis=1)), faces=faces)
+
+
+def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
+    """The FE response split into its waves (Eqs. 33-38), as
+    :func:`cochlea.decomposition.decompose`: the state ``[u_R; -f_R]`` on each segment's
+    right face, its amplitudes, and each wave's modal BM velocity.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> res = solve(segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1,
+    ...             ny_rest=1, nz=1)))
+    >>> bool(decompose(res).residual() < 1e-8)
+    True
+    """
+    check_instance("res", res, Response, "the Response of cochlea.coupled.solve")
+    if waves is None:
+        waves = analyse(res.faces)
+    check_instance("waves", waves, FaceWaves, "the FaceWaves of cochlea.coupled.analyse")
+    if waves.faces is not res.faces:
+        raise ValueError("res and waves must come from the same Faces")
+    _, f_r = res.face_flux()
+    a_f, a_b = waves.amplitudes(res.u[1:], -f_r)
+    v_f = waves.bm_velocity("forward") * a_f / waves.lam
+    v_b = waves.bm_velocity("backward") * a_b * waves.lam
+    return Decomposition(x=res.x, forward=_seal(v_f), backward=_seal(v_b),
+                         a_forward=_seal(a_f), a_backward=_seal(a_b), total=res.v_bm)

@@ -267,17 +267,21 @@ def _solve_pairs(s: np.ndarray, c: np.ndarray):
     cores with threads (the LAPACK calls release the GIL; BLAS threads would only
     oversubscribe on matrices this small). Returns ``nu (nx, m)``, ``phi``.
     """
-    a = -2 * np.linalg.solve(c, s)
-    workers = max(1, min(os.cpu_count() or 1, 4, len(a) // 64))
-    if workers == 1:
-        mu, phi = np.linalg.eig(a)
-    else:
-        with ThreadPoolExecutor(workers) as pool:
-            parts = list(pool.map(np.linalg.eig, np.array_split(a, workers)))
-        mu = np.concatenate([p[0] for p in parts])
-        phi = np.concatenate([p[1] for p in parts])
+    mu, phi = _eig(-2 * np.linalg.solve(c, s))
     phi = phi / np.linalg.norm(phi, axis=1, keepdims=True)
     return mu, phi
+
+
+def _eig(a: np.ndarray):
+    """``numpy.linalg.eig`` of a stack of matrices ``a``, split over the machine's cores
+    with threads (the LAPACK calls release the GIL; BLAS threads would only oversubscribe
+    on matrices this small)."""
+    workers = max(1, min(os.cpu_count() or 1, 4, len(a) // 64))
+    if workers == 1:
+        return np.linalg.eig(a)
+    with ThreadPoolExecutor(workers) as pool:
+        parts = list(pool.map(np.linalg.eig, np.array_split(a, workers)))
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def _forward_lambda(nu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -318,14 +322,19 @@ def _forward_waves(ll, c, s, delta: float, what: str, marginal: float = 1e-10):
     return k, lam, phi, qf, qb, norm
 
 
-def _track(phi, qf, qb, norm, order0):
-    """Follow each forward wave from segment to segment; returns the column orders."""
+def _track(phi, qf, qb, norm, order0, phi_b=None):
+    """Follow each forward wave from segment to segment; returns the column orders.
+
+    ``phi_b``: the backward waves' face unknowns where they differ from the forward ones'
+    (a face with plate rotations, :mod:`cochlea.coupled`); default ``phi``.
+    """
     nx, m = norm.shape
+    phi_b = phi if phi_b is None else phi_b
     # y_i(n)^T psi_j(n+1) and y_j(n+1)^T psi_i(n): left eigenvector of one segment with the
     # right eigenvector of the next; their product is independent of eigenvector scaling.
     t = np.swapaxes
-    a = (t(qb[:-1], 1, 2) @ phi[1:] - t(phi[:-1], 1, 2) @ qf[1:]) / norm[:-1, :, None]
-    bt = (t(phi[:-1], 1, 2) @ qb[1:] - t(qf[:-1], 1, 2) @ phi[1:]) / norm[1:, None, :]
+    a = (t(qb[:-1], 1, 2) @ phi[1:] - t(phi_b[:-1], 1, 2) @ qf[1:]) / norm[:-1, :, None]
+    bt = (t(phi[:-1], 1, 2) @ qb[1:] - t(qf[:-1], 1, 2) @ phi_b[1:]) / norm[1:, None, :]
     sim = np.abs(a * bt)
     order = np.empty((nx, m), dtype=int)
     order[0] = order0
