@@ -61,6 +61,7 @@ from .parameters import (
     _check_shapes,
     _freeze,
     _seal,
+    check_array,
     check_frequency,
     check_index,
     check_instance,
@@ -398,10 +399,10 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh
-    >>> f = segments(BoxModel(bm_mass=0.2), 1000.0, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
-    ...              nz=1))
-    >>> f.blocks.shape, f.n_unknowns, f.odd.tolist()     # 6 pressures + dw/dx, dw/dy x 2
-    ((256, 18, 18), 9, [6])
+    >>> mesh = Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)     # small and fast
+    >>> f = segments(BoxModel(bm_mass=0.2, stiffness_mass=0.644), 1e3, 1.0, mesh)
+    >>> f.blocks.shape, f.n_unknowns, f.odd.tolist()    # 8 pressures, 5 plate DOFs a face
+    ((512, 26, 26), 13, [10])
     """
     check_instance("model", model, BoxModel)
     omega = 2 * math.pi * check_frequency(frequency)
@@ -596,8 +597,8 @@ def solve(faces: Faces) -> Response:
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh
-    >>> faces = segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
-    ...                  nz=1))
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> faces = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
     >>> res = solve(faces)
     >>> p_in, p_loss = power_balance(res)
     >>> bool(abs(p_loss / p_in - 1) < 1e-8)
@@ -696,6 +697,9 @@ class FaceWaves:
     def amplitudes(self, u: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Forward and backward amplitudes ``(n, m)`` of the face states ``[u; f]``
         ``(n, m)`` (Eqs. 34-36), by the closed-form left eigenvectors."""
+        shape = self.k.shape
+        u = check_array("u", u, shape, dtype=complex, finite=False)
+        f = check_array("f", f, shape, dtype=complex, finite=False)
         pu = np.einsum("nkj,nk->nj", self.q_backward, u)
         pf = np.einsum("nkj,nk->nj", self.phi_backward, f)
         qu = np.einsum("nkj,nk->nj", self.q_forward, u)
@@ -804,11 +808,11 @@ def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh
-    >>> faces = segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1, ny_rest=1,
-    ...                  nz=1))
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> faces = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
     >>> waves = analyse(faces)
     >>> waves.k.shape, bool(np.all(waves.k.imag <= 0))
-    ((256, 9), True)
+    ((512, 13), True)
     """
     _faces(faces)
     if not isinstance(track, bool | np.bool_):
@@ -843,8 +847,8 @@ def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh
-    >>> res = solve(segments(BoxModel(bm_mass=0.2), 1e3, 0.1, Mesh(nx=256, ny_bm=1,
-    ...             ny_rest=1, nz=1)))
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
     >>> bool(decompose(res).residual() < 1e-8)
     True
     """

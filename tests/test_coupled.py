@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
-from cochlea import BoxModel, Mesh, coupled, safe, strip
+from cochlea import BoxModel, Mesh, coupled, decomposition, fe, safe, strip, wfe
+from cochlea import segments as sg
 
 MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)        # the FE figures' reading
 
@@ -76,3 +78,157 @@ def test_wfe_with_plate_unknowns_on_the_face_converges_to_the_section(ratio, x):
             k = coupled.wfe_wavenumbers(MODEL, 1000.0, x, ratio, mesh,
                                         length=MODEL.bm_width / (4 * mesh.ny_bm))
             assert np.abs(k / plate - 1).min() < bound
+
+
+# ---- the joined plate along the whole cochlea: FE, WFE, decomposition ----------------------
+
+
+#: The paper's cross-section at 1 kHz, the FE figures' reading (the joined plate at ratio 1
+#: is resolved there: flexural |k| Delta <= 1.3, tests below).
+GRID = Mesh()
+
+
+@pytest.fixture(scope="module")
+def today():
+    seg = sg.segment_stiffness(MODEL, 1000.0, GRID)
+    res = fe.solve(seg, method="blocks")
+    waves = wfe.analyse(seg)
+    return seg, res, waves, decomposition.decompose(res, waves)
+
+
+@pytest.fixture(scope="module")
+def joined():
+    faces = coupled.segments(MODEL, 1000.0, 1.0, GRID)
+    res = coupled.solve(faces)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", wfe.AliasingWarning)      # resolved on this grid
+        waves = coupled.analyse(faces)
+    return faces, res, waves, coupled.decompose(res, waves)
+
+
+def test_the_paper_segments_through_the_face_solvers_are_today_to_round_off(today):
+    """Ratio 0 (the slices not joined): coupled.solve / analyse / decompose of faces_of(seg)
+    are fe.solve / wfe.analyse / decomposition.decompose (observed 2e-15, 0, 2e-15)."""
+    seg, res0, waves0, dec0 = today
+    faces = coupled.faces_of(seg)
+    res = coupled.solve(faces)
+    scale = np.abs(res0.v_bm).max()
+    assert np.abs(res.v_bm - res0.v_bm).max() < 1e-12 * scale
+    np.testing.assert_allclose(res.pressure, res0.pressure, rtol=0,
+                               atol=1e-12 * np.abs(res0.pressure).max())
+    waves = coupled.analyse(faces)
+    np.testing.assert_allclose(waves.k, waves0.k, rtol=1e-12)
+    dec = coupled.decompose(res, waves)
+    for a, b in ((dec.forward, dec0.forward), (dec.backward, dec0.backward)):
+        assert np.abs(a - b).max() < 1e-12 * scale
+    p_in, p_loss = coupled.power_balance(res)
+    np.testing.assert_allclose([p_in, p_loss], fe.power_balance(res0), rtol=1e-12)
+
+
+def test_joined_power_balance_and_completeness(joined):
+    """Input power = plate loss (the fluid is lossless); the waves add up to the FE response
+    (round-off: observed 1e-15 and 2e-12)."""
+    _, res, _, dec = joined
+    p_in, p_loss = coupled.power_balance(res)
+    assert p_in > 0 and abs(p_loss / p_in - 1) < 1e-10
+    assert dec.residual() < 1e-8
+
+
+def test_joined_plate_ends_are_simply_supported(joined):
+    faces, res, _, _ = joined
+    assert np.all(res.u[0, faces.fixed_first] == 0)
+    assert np.all(res.u[-1, faces.fixed_last] == 0)
+    # w = 0 along x = 0 and x = L: the plate DOFs there are the rotations dw/dx only
+    comp = faces.odd - GRID.n_face
+    assert comp.size == GRID.ny_bm - 1 and np.all(res.u[0, faces.odd] != 0)
+
+
+def test_per_segment_waves_are_the_transfer_matrix_eigenvalues(joined):
+    """The pencil of size m + n_odd against the eigenvalues of the explicit transfer matrix
+    (Eq. 30) of the same segment, and the closed-form left eigenvectors (Q^-1 Q = I)."""
+    faces, _, waves, _ = joined
+    m = faces.n_unknowns
+    for n in (50, 300, 480):
+        d = faces.blocks[n]
+        ll, lr, rl, rr = d[:m, :m], d[:m, m:], d[m:, :m], d[m:, m:]
+        lr_inv = np.linalg.inv(lr)
+        t = np.block([[-lr_inv @ ll, lr_inv], [-rl + rr @ lr_inv @ ll, -rr @ lr_inv]])
+        theirs = np.linalg.eigvals(t)
+        ours = waves.lam[n]
+        mismatch = np.min(np.abs(ours[:, None] - theirs[None, :]), axis=1) / np.abs(ours)
+        resolved = np.abs(ours) > 1e-3                  # T's eigenvalues lose the tiny ones
+        assert np.max(mismatch[resolved]) < 1e-6, mismatch
+    for j in (0, 3):                               # the slow wave, an evanescent fluid mode
+        a_f, a_b = waves.amplitudes(waves.phi[:, :, j], waves.q_forward[:, :, j])
+        np.testing.assert_allclose(a_f[:, j], 1, atol=1e-8)
+        assert np.abs(np.delete(a_f, j, axis=1)).max() < 1e-8 and np.abs(a_b).max() < 1e-8
+        a_f, a_b = waves.amplitudes(waves.phi_backward[:, :, j], waves.q_backward[:, :, j])
+        np.testing.assert_allclose(a_b[:, j], 1, atol=1e-8)
+        assert np.abs(np.delete(a_b, j, axis=1)).max() < 1e-8 and np.abs(a_f).max() < 1e-8
+
+
+@pytest.mark.parametrize("x", [8e-3, 30e-3])
+def test_the_joined_models_segment_waves_are_the_uniform_segments(joined, x):
+    """Segment n of the non-uniform model has the waves of a uniform guide with the
+    section at its centre (wfe_wavenumbers with the same length), whose convergence to the
+    section's SAFE limit is tested above; the slow wave and the flexural wave to 1e-9."""
+    faces, _, waves, _ = joined
+    n = int(np.argmin(np.abs(faces.x - x)))
+    k_one = coupled.wfe_wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID, length=faces.delta)
+    for k in waves.k[n][np.abs(waves.lam[n]) > 0.1]:
+        assert np.abs(k_one / k - 1).min() < 1e-9
+    section = coupled.wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID)
+    prop = section[coupled.propagating(section)]
+    # the propagating wave (slow basally, flexural apically): within the Delta^2 error of
+    # the WFE and the plate's error across its 4 elements (2 %, the bound tested above)
+    assert np.abs(waves.k[n] / prop[0] - 1).min() < 2e-2
+
+
+def test_the_joined_response_tends_to_the_locally_reacting_one_as_the_mesh_is_refined():
+    """At a small ratio (1e-4) the joined plate's FE response approaches the paper's
+    locally reacting one as nx grows (observed 48 %, 3.4 %, 0.51 % of the peak at nx = 320,
+    640, 1280 on this 2 x 1 cross-section; 64 %, 9.6 %, 0.37 % at nx = 256, 512, 1024 on
+    the paper's). Its flexural wave is far shorter than the segments (the resolution
+    warning), yet carries almost nothing."""
+    errors = []
+    for mesh in (Mesh(nx=nx, ny_bm=2, ny_rest=1, nz=1) for nx in (320, 640, 1280)):
+        ref = fe.solve(MODEL, 1000.0, mesh)
+        with pytest.warns(wfe.AliasingWarning, match="not resolved"):
+            faces = coupled.segments(MODEL, 1000.0, 1e-4, mesh)
+        res = coupled.solve(faces)
+        errors.append(np.abs(res.v_bm - ref.v_bm).max() / np.abs(ref.v_bm).max())
+    assert errors[-1] < 2e-2 and errors[0] > 3 * errors[1] > 9 * errors[2], errors
+
+
+def test_the_joined_plate_at_ratio_zero_is_refused_by_the_fe_solve():
+    faces = coupled.segments(MODEL, 1000.0, 0.0, Mesh(nx=64, ny_bm=2, ny_rest=1, nz=1),
+                             centres=[10e-3])
+    with pytest.raises(ValueError, match="faces_of"):
+        coupled.solve(faces)
+
+
+@pytest.mark.parametrize("ratio, err", [(-1.0, ValueError), (math.nan, ValueError),
+                                        (math.inf, ValueError), (None, TypeError),
+                                        ("1", TypeError)])
+def test_bad_ratio_for_the_joined_segments(ratio, err):
+    with pytest.raises(err, match="ratio"):
+        coupled.segments(MODEL, 1000.0, ratio, Mesh(nx=64))
+
+
+def test_bad_arguments_of_the_face_solvers(joined):
+    faces, res, waves, _ = joined
+    with pytest.raises(TypeError, match="faces"):
+        coupled.solve(None)
+    with pytest.raises(TypeError, match="seg"):
+        coupled.faces_of(faces)
+    with pytest.raises(TypeError, match="res"):
+        coupled.decompose(faces)
+    other = coupled.segments(MODEL, 1000.0, 1.0, GRID, centres=[10e-3])    # one segment
+    with pytest.raises(ValueError, match="same Faces"):
+        coupled.decompose(res, coupled.analyse(other))
+    with pytest.raises(ValueError, match="u must have shape"):
+        waves.amplitudes(waves.phi[:1, :, 0], waves.q_forward[:1, :, 0])
+    with pytest.raises(ValueError, match="which"):
+        waves.bm_velocity("sideways")
+    with pytest.raises(ValueError, match="column"):
+        waves.share(coupled.decompose(res, waves), 99, (0.0, 1.0))
