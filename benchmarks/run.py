@@ -102,12 +102,21 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True) -> dic
             lambda: statespace.growth_rate(model_1d, 100, 8),
         "coupled.wavenumbers (one section, ratio 0.1)":
             lambda: coupled.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh),
+        "coupled FE, joined BM (segments + solve, ratio 1)":
+            lambda: coupled.solve(coupled.segments(MODEL, FREQUENCY, 1.0, mesh)),
+        "coupled WFE, joined BM (segments + analyse, ratio 1)":
+            lambda: coupled.analyse(coupled.segments(MODEL, FREQUENCY, 1.0, mesh)),
     }
     post = {
         "decomposition.decompose": lambda: decomposition.decompose(res, waves),
         "decomposition.decompose_wkb (iterated)": lambda: decomposition.decompose_wkb(
             res, waves, decomposition.wkb_normalise(waves, iterate=True)),
     }
+    if beyond:
+        joined = coupled.solve(coupled.segments(MODEL, FREQUENCY, 1.0, mesh))
+        joined_waves = coupled.analyse(joined.faces)
+        beyond_paper["coupled.decompose, joined BM (ratio 1)"] = (
+            lambda: coupled.decompose(joined, joined_waves))
     cases = {**paper, **(beyond_paper if beyond else {}), **post}
     return {name: measure(func, repeat, warmup=warmup) for name, func in cases.items()}
 

@@ -433,11 +433,14 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     m = nf + nfp
     n = len(x)
     pl = np.r_[nf:m, m + nf:2 * m]                        # plate unknowns of the segment
-    pp = np.r_[0:nf, m:m + nf]                            # pressure unknowns
     bm = np.concatenate([nodes, m + nodes])               # the pressures on the BM
     d = np.zeros((n, 2 * m, 2 * m), dtype=complex)
-    d[(slice(None), *np.ix_(pp, pp))] = fluid
-    d[(slice(None), *np.ix_(pl, pl))] = fold * (t2[:, None] * a * t2[None, :])
+    plate = fold * (t2[:, None] * a * t2[None, :])
+    for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)):          # (left, right) face blocks
+        r, c = i * m, j * m
+        d[:, r:r + nf, c:c + nf] = fluid[i * nf:(i + 1) * nf, j * nf:(j + 1) * nf]
+        d[:, r + nf:r + m, c + nf:c + m] = plate[:, i * nfp:(i + 1) * nfp,
+                                                 j * nfp:(j + 1) * nfp]
     cpl = model.rho * omega**2 * t2[:, None] * sl.coupling         # (2 nfp, 2 (ny + 1))
     d[(slice(None), *np.ix_(pl, bm))] = cpl
     d[(slice(None), *np.ix_(bm, pl))] = cpl.T
@@ -489,8 +492,11 @@ def _flexural(model, frequency, e, d_y) -> np.ndarray:
 
 def _check_resolved(model, frequency, e, d_y, delta) -> None:
     """Warn (AliasingWarning) if the plate's flexural wave has fewer than 4 segments a
-    wavelength, or its evanescent near field decays within ``Delta / pi``."""
-    k = _flexural(model, frequency, e, d_y)
+    wavelength, or its evanescent near field decays within ``Delta / pi``.
+
+    Both ``|Re k|`` and the partner's ``|k|`` grow as ``D_y`` falls, so the softest slice
+    (``d_y``: each slice's, N m) is the one to check."""
+    k = _flexural(model, frequency, e, [np.min(d_y)])
     wave, near = np.abs(k[:, 0].real).max() * delta, np.abs(k[:, 1]).max() * delta
     if wave > np.pi / 2 or near > np.pi:
         warnings.warn(
