@@ -65,6 +65,7 @@ from .parameters import (
     check_frequency,
     check_index,
     check_instance,
+    check_integer,
     check_positions,
     check_real,
 )
@@ -338,13 +339,14 @@ class Faces:
         """Unknowns a face, ``m``."""
         return self.sums.shape[-1]
 
-    def slice_dofs(self, u_left: np.ndarray, u_right: np.ndarray) -> np.ndarray:
+    def slice_dofs(self, u_left: np.ndarray, u_right: np.ndarray, index=None) -> np.ndarray:
         """Plate DOFs of every slice ``(n, n_plate, ...)`` from its faces' unknowns
-        ``(n, m, ...)`` (Eq. 24)."""
+        ``(n, m, ...)`` (Eq. 24); ``index``: of those segments only (default all)."""
         u = np.concatenate([u_left, u_right], axis=1)
+        recovery = self.recovery if index is None else self.recovery[index]
         if u.ndim == 3:
-            return self.recovery @ u
-        return np.einsum("nij,nj...->ni...", self.recovery, u)
+            return recovery @ u
+        return np.einsum("nij,nj...->ni...", recovery, u)
 
     def modal_velocity(self, w: np.ndarray) -> np.ndarray:
         """``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs ``(n, n_plate, ...)``."""
@@ -662,12 +664,15 @@ class FaceWaves:
     """The waves of every segment of :class:`Faces`, forward waves tracked along x.
 
     As :class:`cochlea.wfe.Waves`, with a face of ``m`` unknowns; a wave's backward partner
-    has the mirrored shape (``dw/dx`` of opposite sign), so both are kept.
+    has the mirrored shape (``dw/dx`` of opposite sign), so both are kept. The ``n`` segments
+    analysed are ``faces``' segments ``index`` (all, or every few: :func:`analyse`).
 
     Attributes
     ----------
     x : ndarray (n,)
         Segment centres, m.
+    index : ndarray of int (n,)
+        Which of ``faces``' segments these are.
     k : ndarray (n, m)
         Forward wavenumbers (Eq. 32), rad/m; column 0 least attenuated at the base.
     lam : ndarray (n, m)
@@ -682,6 +687,7 @@ class FaceWaves:
     """
 
     x: np.ndarray
+    index: np.ndarray
     k: np.ndarray
     lam: np.ndarray
     phi: np.ndarray
@@ -693,10 +699,10 @@ class FaceWaves:
 
     def __post_init__(self) -> None:
         _faces(self.faces)
-        _freeze(self, ("x", "k", "lam", "phi", "phi_backward", "q_forward", "q_backward",
-                       "norm"))
-        n, m = len(self.faces.x), self.faces.n_unknowns
-        _check_shapes(self, (("k", (n, m)), ("lam", (n, m)), ("norm", (n, m)),
+        _freeze(self, ("x", "index", "k", "lam", "phi", "phi_backward", "q_forward",
+                       "q_backward", "norm"))
+        n, m = len(self.index), self.faces.n_unknowns
+        _check_shapes(self, (("x", (n,)), ("k", (n, m)), ("lam", (n, m)), ("norm", (n, m)),
                              *((a, (n, m, m)) for a in ("phi", "phi_backward", "q_forward",
                                                         "q_backward"))))
 
@@ -719,7 +725,7 @@ class FaceWaves:
             raise ValueError(f"which must be 'forward' or 'backward', got {which!r}")
         phi, lam = ((self.phi, self.lam) if which == "forward"
                     else (self.phi_backward, 1 / self.lam))
-        w = self.faces.slice_dofs(phi, phi * lam[:, None, :])
+        w = self.faces.slice_dofs(phi, phi * lam[:, None, :], self.index)
         return self.faces.modal_velocity(w)
 
     def share(self, dec: Decomposition, column: int, window) -> float:
@@ -733,7 +739,7 @@ class FaceWaves:
                      / np.linalg.norm(dec.total[sel]))
 
 
-def _pairs(faces: Faces):
+def _pairs(faces: Faces, index=slice(None)):
     """Untracked forward waves of every segment: ``k, lam, phi, phi_b, qf, qb, norm``.
 
     Without odd unknowns (the locally reacting segments) this is
@@ -755,8 +761,8 @@ def _pairs(faces: Faces):
     ``-eta chi``.
     """
     m = faces.n_unknowns
-    d = faces.blocks
-    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums
+    d = faces.blocks[index]
+    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums[index]
     what = f"the WFE eigenproblem at frequency={faces.frequency} Hz"
     odd = faces.odd
     if odd.size == 0:
@@ -764,7 +770,7 @@ def _pairs(faces: Faces):
         return k, lam, phi, phi, qf, qb, norm
     even = np.setdiff1d(np.arange(m), odd)
     ne, no = len(even), len(odd)
-    n = len(faces.x)
+    n = len(d)
     ix = np.ix_
     l0 = np.zeros((n, m + no, m + no), dtype=complex)
     l1 = np.zeros_like(l0)
@@ -804,12 +810,21 @@ def _pairs(faces: Faces):
     return k, lam, phi, phi_b, qf, qb, norm
 
 
-def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
+def analyse(faces: Faces, *, track: bool = True, every: int = 1) -> FaceWaves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
     The waves of :class:`Faces` (:func:`_pairs`), followed from segment to segment as
     :func:`cochlea.wfe.analyse` does (:func:`cochlea.wfe._track`), column 0 the least
     attenuated at the base. ``track=False``: each segment's own order by ``Im k``.
+    ``every`` (an integer >= 1): analyse the segments ``0, every, 2 every, ...`` only (the
+    cost is proportional to their number; each segment's waves are its own, so that
+    :func:`decompose` splits the response at those segments exactly; the tracking then
+    steps ``every`` segments at a time).
+
+    Warns
+    -----
+    AliasingWarning
+        If a resolved wave (``|lambda| > 1/2``) has ``|Re k| Delta > pi/2``.
 
     Examples
     --------
@@ -823,7 +838,9 @@ def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
     _faces(faces)
     if not isinstance(track, bool | np.bool_):
         raise TypeError(f"track must be True or False, got {type(track).__name__} {track!r}")
-    k, lam, phi, phi_b, qf, qb, norm = _pairs(faces)
+    every = check_integer("every", every, 1)
+    index = np.arange(0, len(faces.x), every)
+    k, lam, phi, phi_b, qf, qb, norm = _pairs(faces, index)
     order0 = np.argsort(-k[0].imag, kind="stable")
     order = (_track(phi, qf, qb, norm, order0, phi_b) if track
              else np.argsort(-k.imag, axis=1, kind="stable"))
@@ -837,7 +854,8 @@ def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
             f"ratio={faces.ratio}: fewer than 4 elements per wavelength (the plate's "
             "flexural wave, whose wavenumber grows as ratio^(-1/4)); refine the mesh (nx)",
             AliasingWarning, stacklevel=2)
-    return FaceWaves(x=faces.x, k=_seal(take(k, order, axis=1)),
+    return FaceWaves(x=_seal(faces.x[index]), index=_seal(index),
+                     k=_seal(take(k, order, axis=1)),
                      lam=_seal(take(lam, order, axis=1)), phi=_seal(take(phi, cols, axis=2)),
                      phi_backward=_seal(take(phi_b, cols, axis=2)),
                      q_forward=_seal(take(qf, cols, axis=2)),
@@ -848,7 +866,8 @@ def analyse(faces: Faces, *, track: bool = True) -> FaceWaves:
 def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
     """The FE response split into its waves (Eqs. 33-38), as
     :func:`cochlea.decomposition.decompose`: the state ``[u_R; -f_R]`` on each segment's
-    right face, its amplitudes, and each wave's modal BM velocity.
+    right face, its amplitudes, and each wave's modal BM velocity; at the segments
+    ``waves`` holds (:attr:`FaceWaves.index`: all, or every few).
 
     Examples
     --------
@@ -864,9 +883,11 @@ def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
     check_instance("waves", waves, FaceWaves, "the FaceWaves of cochlea.coupled.analyse")
     if waves.faces is not res.faces:
         raise ValueError("res and waves must come from the same Faces")
+    n = waves.index
     _, f_r = res.face_flux()
-    a_f, a_b = waves.amplitudes(res.u[1:], -f_r)
+    a_f, a_b = waves.amplitudes(res.u[1:][n], -f_r[n])
     v_f = waves.bm_velocity("forward") * a_f / waves.lam
     v_b = waves.bm_velocity("backward") * a_b * waves.lam
-    return Decomposition(x=res.x, forward=_seal(v_f), backward=_seal(v_b),
-                         a_forward=_seal(a_f), a_backward=_seal(a_b), total=res.v_bm)
+    return Decomposition(x=_seal(res.x[n]), forward=_seal(v_f), backward=_seal(v_b),
+                         a_forward=_seal(a_f), a_backward=_seal(a_b),
+                         total=_seal(res.v_bm[n].copy()))

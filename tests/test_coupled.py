@@ -232,3 +232,20 @@ def test_bad_arguments_of_the_face_solvers(joined):
         waves.bm_velocity("sideways")
     with pytest.raises(ValueError, match="column"):
         waves.share(coupled.decompose(res, waves), 99, (0.0, 1.0))
+
+
+def test_every_few_segments_gives_the_same_waves_and_split_there(joined):
+    """analyse(every=8) solves the same per-segment problems and its tracking, stepping
+    8 segments (0.55 mm) at a time, keeps the columns: the same k and contributions there
+    (round-off, observed 1e-14 and 2e-15)."""
+    faces, res, waves, dec = joined
+    few = coupled.analyse(faces, every=8)
+    i = few.index
+    assert np.array_equal(i, np.arange(0, len(faces.x), 8)) and np.array_equal(few.x, faces.x[i])
+    np.testing.assert_allclose(few.k, waves.k[i], rtol=1e-10)
+    part = coupled.decompose(res, few)
+    scale = np.abs(dec.total).max()
+    assert np.abs(part.forward - dec.forward[i]).max() < 1e-10 * scale
+    assert part.residual() < 1e-8 and np.array_equal(part.total, res.v_bm[i])
+    with pytest.raises(ValueError, match="every"):
+        coupled.analyse(faces, every=0)
