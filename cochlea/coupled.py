@@ -266,9 +266,10 @@ def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
 class Faces:
     """Segments whose face carries pressures *and* plate DOFs, for FE, WFE and decomposition.
 
-    Each segment ``n`` has the dynamic stiffness ``blocks[n]`` (complex symmetric) on its
-    left-face then right-face unknowns, each face ``[p (n_face pressures, Pa); u (the plate
-    edge's free w, dw/dx, dw/dy, scaled by scale)]``. Built by :func:`segments` (the plate
+    Each segment ``n`` has the dynamic stiffness :meth:`dense` ``(n)`` (complex symmetric)
+    on its left-face then right-face unknowns, each face ``[p (n_face pressures, Pa); u (the
+    plate edge's free w, dw/dx, dw/dy, scaled)]``: a part ``common`` to all segments plus
+    ``varying[n]`` on the unknowns ``vary``. Built by :func:`segments` (the plate
     joined along x) or :func:`faces_of` (the paper's condensed, locally reacting segments,
     whose face holds the pressures only).
 
@@ -280,12 +281,18 @@ class Faces:
         Segment centres, m.
     delta : float
         Segment length, m.
-    blocks : ndarray (n, 2 m, 2 m)
-        Segment dynamic stiffness (Eqs. 15, 16, 18; the plate rows times ``rho w^2 / c``
-        so that it is symmetric), ``m`` unknowns a face.
-    sums : ndarray (n, m, m)
-        ``D_LL + D_LR`` with its fluid part ``(Delta/2)(Kyz - k0^2 Myz)`` formed directly
-        (no cancellation for long waves, as :func:`cochlea.wfe.face_blocks`).
+    common : ndarray (2 m, 2 m)
+        The part of every segment's dynamic stiffness (Eqs. 15, 16, 18; the plate rows
+        times ``rho w^2 / c`` so that it is symmetric) that is the same for all: the fluid,
+        and the plate-fluid coupling; ``m`` unknowns a face.
+    vary : ndarray of int (n_v,)
+        The segment unknowns ``varying`` acts on: some of the left face's, then the same of
+        the right face's (``vary[n_v/2:] = vary[:n_v/2] + m``).
+    varying : ndarray (n, n_v, n_v)
+        Each segment's own part: its plate slice (or, condensed, its BM's load).
+    sums_common : ndarray (m, m)
+        The common part of ``D_LL + D_LR``, its fluid part ``(Delta/2)(Kyz - k0^2 Myz)``
+        formed directly (no cancellation for long waves, as :func:`cochlea.wfe.face_blocks`).
     odd : ndarray of int
         Face unknowns that change sign under the mirror ``x -> -x`` (the plate's dw/dx).
     fixed_first, fixed_last : ndarray of int
@@ -309,8 +316,10 @@ class Faces:
     ratio: float
     x: np.ndarray
     delta: float
-    blocks: np.ndarray
-    sums: np.ndarray
+    common: np.ndarray
+    vary: np.ndarray
+    varying: np.ndarray
+    sums_common: np.ndarray
     odd: np.ndarray
     fixed_first: np.ndarray
     fixed_last: np.ndarray
@@ -321,13 +330,18 @@ class Faces:
     loss: np.ndarray
 
     def __post_init__(self) -> None:
-        _freeze(self, ("x", "blocks", "sums", "odd", "fixed_first", "fixed_last", "drive",
-                       "recovery", "modal", "plate", "loss"))
-        n, m = len(self.x), self.sums.shape[-1]
-        p = self.modal.shape[0]
-        _check_shapes(self, (("blocks", (n, 2 * m, 2 * m)), ("sums", (n, m, m)),
-                             ("drive", (m,)), ("recovery", (n, p, 2 * m)),
-                             ("plate", (p, p)), ("loss", (n,))), f" for {n} segments")
+        _freeze(self, ("x", "common", "vary", "varying", "sums_common", "odd", "fixed_first",
+                       "fixed_last", "drive", "recovery", "modal", "plate", "loss"))
+        n, m = len(self.x), self.sums_common.shape[-1]
+        p, nv = self.modal.shape[0], len(self.vary)
+        _check_shapes(self, (("common", (2 * m, 2 * m)), ("sums_common", (m, m)),
+                             ("varying", (n, nv, nv)), ("drive", (m,)),
+                             ("recovery", (n, p, 2 * m)), ("plate", (p, p)), ("loss", (n,))),
+                      f" for {n} segments")
+        h = nv // 2
+        if nv % 2 or not np.array_equal(self.vary[h:], self.vary[:h] + m):
+            raise ValueError(f"vary must be some left-face unknowns then the same of the "
+                             f"right face (+ m = {m}), got {self.vary.tolist()}")
 
     @property
     def omega(self) -> float:
@@ -337,7 +351,24 @@ class Faces:
     @property
     def n_unknowns(self) -> int:
         """Unknowns a face, ``m``."""
-        return self.sums.shape[-1]
+        return self.sums_common.shape[-1]
+
+    def dense(self, index=slice(None)) -> np.ndarray:
+        """The segments' dynamic stiffness ``(n, 2 m, 2 m)`` (``index``: of those only)."""
+        varying = self.varying[index]
+        d = np.broadcast_to(self.common, (len(varying),) + self.common.shape).astype(complex)
+        d[(slice(None), *np.ix_(self.vary, self.vary))] += varying
+        return d
+
+    def sums(self, index=slice(None)) -> np.ndarray:
+        """``D_LL + D_LR`` of the segments ``(n, m, m)``, formed without cancellation."""
+        varying = self.varying[index]
+        h = len(self.vary) // 2
+        s = np.broadcast_to(self.sums_common, (len(varying),) + self.sums_common.shape)
+        s = s.astype(complex)
+        left = self.vary[:h]
+        s[(slice(None), *np.ix_(left, left))] += varying[:, :h, :h] + varying[:, :h, h:]
+        return s
 
     def slice_dofs(self, u_left: np.ndarray, u_right: np.ndarray, index=None) -> np.ndarray:
         """Plate DOFs of every slice ``(n, n_plate, ...)`` from its faces' unknowns
@@ -403,7 +434,7 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     >>> from cochlea import BoxModel, Mesh
     >>> mesh = Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)     # small and fast
     >>> f = segments(BoxModel(bm_mass=0.2, stiffness_mass=0.644), 1e3, 1.0, mesh)
-    >>> f.blocks.shape, f.n_unknowns, f.odd.tolist()    # 8 pressures, 5 plate DOFs a face
+    >>> f.dense().shape, f.n_unknowns, f.odd.tolist()   # 8 pressures, 5 plate DOFs a face
     ((512, 26, 26), 13, [10])
     """
     check_instance("model", model, BoxModel)
@@ -436,18 +467,15 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     n = len(x)
     pl = np.r_[nf:m, m + nf:2 * m]                        # plate unknowns of the segment
     bm = np.concatenate([nodes, m + nodes])               # the pressures on the BM
-    d = np.zeros((n, 2 * m, 2 * m), dtype=complex)
-    plate = fold * (t2[:, None] * a * t2[None, :])
-    for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)):          # (left, right) face blocks
-        r, c = i * m, j * m
-        d[:, r:r + nf, c:c + nf] = fluid[i * nf:(i + 1) * nf, j * nf:(j + 1) * nf]
-        d[:, r + nf:r + m, c + nf:c + m] = plate[:, i * nfp:(i + 1) * nfp,
-                                                 j * nfp:(j + 1) * nfp]
+    common = np.zeros((2 * m, 2 * m), dtype=complex)
+    pp = np.r_[0:nf, m:m + nf]                            # pressure unknowns
+    common[np.ix_(pp, pp)] = fluid
     cpl = model.rho * omega**2 * t2[:, None] * sl.coupling         # (2 nfp, 2 (ny + 1))
-    d[(slice(None), *np.ix_(pl, bm))] = cpl
-    d[(slice(None), *np.ix_(bm, pl))] = cpl.T
-    sums = d[:, :m, :m] + d[:, :m, m:]
-    sums[:, :nf, :nf] = (delta / 2) * (cs.stiffness - k0sq * cs.mass)
+    common[np.ix_(pl, bm)] = cpl
+    common[np.ix_(bm, pl)] = cpl.T
+    sums = common[:m, :m] + common[:m, m:]
+    sums[:nf, :nf] = (delta / 2) * (cs.stiffness - k0sq * cs.mass)
+    plate = fold * (t2[:, None] * a * t2[None, :])
     recovery = np.zeros((2 * nfp, 2 * m))
     recovery[np.arange(2 * nfp), pl] = t2
     ends = nf + np.flatnonzero(comp != 1)                 # w = 0 (so dw/dy = 0) at the ends
@@ -455,7 +483,8 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     drive[:nf] = 1j * omega * model.rho * cs.face_area
     return Faces(
         model=model, mesh=mesh, frequency=float(frequency), ratio=e, x=_seal(x),
-        delta=float(delta), blocks=_seal(d), sums=_seal(sums),
+        delta=float(delta), common=_seal(common), vary=_seal(pl), varying=_seal(plate),
+        sums_common=_seal(sums),
         odd=_seal(nf + np.flatnonzero(comp == 1)), fixed_first=_seal(ends),
         fixed_last=_seal(np.concatenate([np.arange(nf), ends])), drive=_seal(drive),
         recovery=_seal(np.broadcast_to(recovery, (n,) + recovery.shape)),
@@ -526,16 +555,18 @@ def faces_of(seg: Segments) -> Faces:
     (6, 0, 0.0)
     """
     check_instance("seg", seg, Segments, "the Segments of cochlea.segments.segment_stiffness")
-    from .wfe import face_blocks
-
     nf = seg.mesh.n_face
-    sums = face_blocks(seg)[0]
+    cs = cross_section(seg.model, seg.mesh)
+    k0sq = (seg.omega / seg.model.sound_speed) ** 2
+    # as cochlea.wfe.face_blocks: the fluid part of D_LL + D_LR formed directly
+    sums = ((seg.mesh.spacing(seg.model) / 2) * (cs.stiffness - k0sq * cs.mass)).astype(complex)
     recovery = np.zeros((seg.n,) + seg.recovery.shape[1:2] + (2 * nf,), dtype=complex)
     recovery[:, :, seg.bm_index] = seg.recovery
     sl = plate_modes(seg.model, seg.mesh)[0]
     return Faces(
         model=seg.model, mesh=seg.mesh, frequency=seg.frequency, ratio=0.0, x=seg.x,
-        delta=seg.mesh.spacing(seg.model), blocks=_seal(seg.dense()), sums=sums,
+        delta=seg.mesh.spacing(seg.model), common=_seal(seg.fluid.astype(complex)),
+        vary=seg.bm_index, varying=seg.bm, sums_common=_seal(sums),
         odd=_seal(np.zeros(0, dtype=int)), fixed_first=_seal(np.zeros(0, dtype=int)),
         fixed_last=_seal(np.arange(nf)),
         drive=_seal(stapes_flux(seg.model, seg.frequency, seg.mesh)),
@@ -584,10 +615,12 @@ class Response:
         return self.u[:, :self.faces.mesh.n_face]
 
     def face_flux(self) -> tuple[np.ndarray, np.ndarray]:
-        """Generalised loads ``(f_L(n), f_R(n))`` of every segment, ``blocks[n] u``."""
-        m = self.faces.n_unknowns
+        """Generalised loads ``(f_L(n), f_R(n))`` of every segment, ``dense(n) u``."""
+        faces = self.faces
+        m, v = faces.n_unknowns, faces.vary
         u = np.concatenate([self.u[:-1], self.u[1:]], axis=1)
-        f = np.einsum("nij,nj->ni", self.faces.blocks, u)
+        f = u @ faces.common.T
+        f[:, v] += np.einsum("nij,nj->ni", faces.varying, u[:, v])
         return f[:, :m], f[:, m:]
 
 
@@ -620,11 +653,16 @@ def solve(faces: Faces) -> Response:
                          "faces_of(cochlea.segments.segment_stiffness(...)), or take a "
                          "ratio > 0")
     m, n = faces.n_unknowns, len(faces.x)
-    d = faces.blocks
-    diag = np.zeros((n + 1, m, m), dtype=complex)
-    diag[:-1] += d[:, :m, :m]
-    diag[1:] += d[:, m:, m:]
-    upper = d[:, :m, m:].copy()
+    c, var, h = faces.common, faces.varying, len(faces.vary) // 2
+    ix = (slice(None), *np.ix_(faces.vary[:h], faces.vary[:h]))
+    diag = np.empty((n + 1, m, m), dtype=complex)
+    diag[:] = c[:m, :m] + c[m:, m:]                      # D_LL(n) + D_RR(n - 1)
+    diag[0], diag[n] = c[:m, :m], c[m:, m:]
+    diag[:-1][ix] += var[:, :h, :h]
+    diag[1:][ix] += var[:, h:, h:]
+    upper = np.empty((n, m, m), dtype=complex)
+    upper[:] = c[:m, m:]
+    upper[ix] += var[:, :h, h:]
     rhs = np.zeros((n + 1, m), dtype=complex)
     rhs[0] = faces.drive
     for face, fixed in ((0, faces.fixed_first), (n, faces.fixed_last)):
@@ -761,8 +799,8 @@ def _pairs(faces: Faces, index=slice(None)):
     ``-eta chi``.
     """
     m = faces.n_unknowns
-    d = faces.blocks[index]
-    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums[index]
+    d = faces.dense(index)
+    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums(index)
     what = f"the WFE eigenproblem at frequency={faces.frequency} Hz"
     odd = faces.odd
     if odd.size == 0:

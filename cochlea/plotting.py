@@ -22,7 +22,7 @@ __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_
            "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
            "active_responses", "growth_rates", "strip_dispersion", "coupled_waves",
-           "sweep_scaling"]
+           "joined_response", "sweep_scaling"]
 
 #: Okabe-Ito colours: black, orange, sky blue, bluish green, vermillion, blue, reddish
 #: purple, yellow.
@@ -1099,6 +1099,67 @@ def coupled_waves(x, wave_sets, labels) -> Figure:
     ax.set_xlim(0, x.max() * 1e3 * 1.02)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
+    return fig
+
+
+def joined_response(x, responses, labels, x_waves, k, contributions, contribution_labels,
+                    marks=None, place: float | None = None, floor_db: float = -60.0) -> Figure:
+    """The FE response with the BM joined along x, its tracked wave and its split into waves.
+
+    Top: level (dB re stapes velocity) of the modal BM velocity against x (mm), one curve
+    per case (``responses``, ``len(x)`` each, m/s per m/s; ``labels``). Middle: ``Re k``
+    (1/mm, log axis) of one tracked wave ``k`` (rad/m, ``len(x_waves)``), with ``marks``:
+    triples ``(x_m, k_m, label)`` of other wavenumbers drawn as markers (m, rad/m, NaN
+    skipped). Bottom: the level of each of ``contributions`` (``len(x_waves)`` each, with
+    ``contribution_labels``), the first drawn black. ``place`` (m): a dotted line on all
+    three; ``floor_db``: the level axes span ``floor_db`` below the top curve's peak.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.001, 0.035, 8)
+    >>> fig = joined_response(x, [np.exp(-x)], ["e = 1"], x, x * 1e5 + 0j, [np.exp(-x)],
+    ...                       ["FE"], marks=[(x, x * 1e5, "SAFE")], place=0.02)
+    >>> len(fig.axes)
+    3
+    """
+    x = _positions("x", x)
+    responses = _curve_sets("responses", responses, len(x))
+    labels = _labels("labels", labels, len(responses))
+    x_waves = _positions("x_waves", x_waves)
+    k = _curve("k", k, len(x_waves))
+    contributions = _curve_sets("contributions", contributions, len(x_waves))
+    contribution_labels = _labels("contribution_labels", contribution_labels,
+                                  len(contributions))
+    floor_db = _floor(floor_db)
+    if marks is not None and not isinstance(marks, list | tuple):
+        raise TypeError(f"marks must be a list of (x, k, label) triples, got {marks!r}"[:300])
+    fig = Figure(figsize=(6.4, 8.4), layout="constrained")
+    top, mid, bottom = fig.subplots(3, 1, sharex=True)
+    for i, (v, label) in enumerate(zip(responses, labels, strict=True)):
+        top.plot(x / MM, _db(v), color=PALETTE[i % len(PALETTE)], label=label)
+    peak = max(float(np.nanmax(_db(v))) for v in responses)
+    top.set_ylim(peak + floor_db, peak + 5)
+    top.set_ylabel("BM velocity / stapes velocity (dB)")
+    mid.semilogy(x_waves / MM, k.real / 1e3, color=PALETTE[0], label="tracked wave 0 (WFE)")
+    for i, mark in enumerate(marks or []):
+        if not isinstance(mark, list | tuple) or len(mark) != 3 or not isinstance(mark[2], str):
+            raise TypeError(f"marks[{i}] must be a triple (x, k, label), got {mark!r}"[:300])
+        xm = _positions(f"marks[{i}] x", mark[0])
+        km = _curve(f"marks[{i}] k", mark[1], len(xm))
+        mid.semilogy(xm / MM, km.real / 1e3, "os^v"[i % 4], ms=5, mfc="none",
+                     color=PALETTE[(i + 1) % len(PALETTE)], label=mark[2])
+    mid.set_ylabel("Re k (1/mm)")
+    for i, (v, label) in enumerate(zip(contributions, contribution_labels, strict=True)):
+        bottom.plot(x_waves / MM, _db(v), color=PALETTE[i % len(PALETTE)],
+                    lw=2 if i == 0 else 1.2, label=label)
+    bottom.set_ylim(peak + floor_db, peak + 5)
+    bottom.set_ylabel("contribution (dB)")
+    bottom.set_xlabel("x (mm)")
+    for ax in (top, mid, bottom):
+        if place is not None:
+            ax.axvline(check_real("place", place) / MM, color="0.4", ls=":", lw=1)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
     return fig
 
 

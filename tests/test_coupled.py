@@ -149,7 +149,7 @@ def test_per_segment_waves_are_the_transfer_matrix_eigenvalues(joined):
     faces, _, waves, _ = joined
     m = faces.n_unknowns
     for n in (50, 300, 480):
-        d = faces.blocks[n]
+        d = faces.dense([n])[0]
         ll, lr, rl, rr = d[:m, :m], d[:m, m:], d[m:, :m], d[m:, m:]
         lr_inv = np.linalg.inv(lr)
         t = np.block([[-lr_inv @ ll, lr_inv], [-rl + rr @ lr_inv @ ll, -rr @ lr_inv]])
