@@ -1146,7 +1146,7 @@ def joined_response(x, responses, labels, x_waves, k, contributions, contributio
             raise TypeError(f"marks[{i}] must be a triple (x, k, label), got {mark!r}"[:300])
         xm = _positions(f"marks[{i}] x", mark[0])
         km = _curve(f"marks[{i}] k", mark[1], len(xm))
-        mid.semilogy(xm / MM, km.real / 1e3, "os^v"[i % 4], ms=5, mfc="none",
+        mid.semilogy(xm / MM, km.real / 1e3, "os^v"[i % 4], ms=max(8 - 3 * i, 3), mfc="none",
                      color=PALETTE[(i + 1) % len(PALETTE)], label=mark[2])
     mid.set_ylabel("Re k (1/mm)")
     for i, (v, label) in enumerate(zip(contributions, contribution_labels, strict=True)):
