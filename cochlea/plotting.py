@@ -1103,7 +1103,8 @@ def coupled_waves(x, wave_sets, labels) -> Figure:
 
 
 def joined_response(x, responses, labels, x_waves, k, contributions, contribution_labels,
-                    marks=None, place: float | None = None, floor_db: float = -60.0) -> Figure:
+                    marks=None, place: float | None = None, floor_db: float = -60.0,
+                    k_label: str = "tracked wave (WFE)") -> Figure:
     """The FE response with the BM joined along x, its tracked wave and its split into waves.
 
     Top: level (dB re stapes velocity) of the modal BM velocity against x (mm), one curve
@@ -1112,7 +1113,8 @@ def joined_response(x, responses, labels, x_waves, k, contributions, contributio
     triples ``(x_m, k_m, label)`` of other wavenumbers drawn as markers (m, rad/m, NaN
     skipped). Bottom: the level of each of ``contributions`` (``len(x_waves)`` each, with
     ``contribution_labels``), the first drawn black. ``place`` (m): a dotted line on all
-    three; ``floor_db``: the level axes span ``floor_db`` below the top curve's peak.
+    three; ``floor_db``: the level axes span ``floor_db`` below the top curve's peak;
+    ``k_label``: the tracked wave's legend entry.
 
     Examples
     --------
@@ -1140,7 +1142,9 @@ def joined_response(x, responses, labels, x_waves, k, contributions, contributio
     peak = max(float(np.nanmax(_db(v))) for v in responses)
     top.set_ylim(peak + floor_db, peak + 5)
     top.set_ylabel("BM velocity / stapes velocity (dB)")
-    mid.semilogy(x_waves / MM, k.real / 1e3, color=PALETTE[0], label="tracked wave 0 (WFE)")
+    if not isinstance(k_label, str):
+        raise TypeError(f"k_label must be a string, got {k_label!r}")
+    mid.semilogy(x_waves / MM, k.real / 1e3, color=PALETTE[0], label=k_label)
     for i, mark in enumerate(marks or []):
         if not isinstance(mark, list | tuple) or len(mark) != 3 or not isinstance(mark[2], str):
             raise TypeError(f"marks[{i}] must be a triple (x, k, label), got {mark!r}"[:300])

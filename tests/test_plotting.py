@@ -139,6 +139,12 @@ def test_bad_chamber_plots(call, error, match):
      "k_exact must be a non-empty list"),
     (lambda: plotting.coupled_waves(X, [np.ones(8)], ["a"]), ValueError,
      r"wave_sets\[0\] must have shape"),
+    (lambda: plotting.joined_response(X, [V], ["a"], X, V[:3], [V], ["b"]), ValueError,
+     "k must have shape"),
+    (lambda: plotting.joined_response(X, [V], ["a"], X, V, [V], ["b"], marks=[(X, V)]),
+     TypeError, r"marks\[0\] must be a triple"),
+    (lambda: plotting.joined_response(X, [V], ["a"], X, V, [V], ["b", "c"]), ValueError,
+     "contribution_labels must hold 1 labels"),
 ])
 def test_bad_issue14_plots(call, error, match):
     with pytest.raises(error, match=match):
