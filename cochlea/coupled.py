@@ -196,7 +196,7 @@ def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
 
     The segment of :func:`segments` at ``x`` (length ``Delta``, the model's section there,
     taken as uniform), its face unknowns the pressures *and* the plate edge's ``w, dw/dx,
-    dw/dy``, its waves those of :func:`analyse` (the pencil of :func:`_pairs`);
+    dw/dy``, its waves those of :func:`analyse` (the pencil of ``_pairs``);
     ``k = i log(lambda) / Delta``, ``|lambda| < 1``, least attenuated first. Arguments as
     :func:`wavenumbers` (``ratio > 0``); ``length`` ``Delta`` in m, default
     ``B / (2 ny_bm)``. As ``Delta -> 0`` the roots converge to :func:`wavenumbers` at second
@@ -308,6 +308,20 @@ class Faces:
         The slice's stiffness for a unit bending stiffness (N m) on those DOFs.
     loss : ndarray (n,)
         ``Im`` of each slice's complex bending stiffness, N m (``D(n) eta`` passively).
+
+    The arrays are read-only (``ValueError`` on writing); writable arrays given by a caller
+    are copied first. Their shapes are checked.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> f = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
+    >>> f.common.shape, f.varying.shape, f.vary.tolist()  # the plate slices: 2 x 5 DOFs
+    ((26, 26), (512, 10, 10), [8, 9, 10, 11, 12, 21, 22, 23, 24, 25])
+    >>> d = f.dense([7])[0]
+    >>> bool(np.allclose(d, d.T))                                # complex symmetric
+    True
     """
 
     model: BoxModel
@@ -594,6 +608,17 @@ class Response:
     w : ndarray (n, n_plate)
         Plate DOFs of each slice (m and rad), per m/s.
     faces : Faces
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
+    >>> res.u.shape, res.pressure.shape, res.w.shape
+    ((513, 13), (513, 8), (512, 10))
+    >>> f_l, f_r = res.face_flux()
+    >>> bool(np.allclose(f_r[:-1], -f_l[1:]))        # the inner faces are in equilibrium
+    True
     """
 
     x: np.ndarray
@@ -688,6 +713,15 @@ def power_balance(res: Response) -> tuple[float, float]:
     ``c (1/2) Re(p^H int N V_s dS)`` against ``(w / 2) sum_n Im(D(n)) w(n)^H K w(n)`` with
     ``K`` the slice's stiffness for unit bending stiffness (the orthotropic one of ratio
     ``e`` for the joined plate).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
+    >>> p_in, p_loss = power_balance(res)
+    >>> bool(p_in > 0 and abs(p_loss / p_in - 1) < 1e-10)
+    True
     """
     check_instance("res", res, Response, "the Response of cochlea.coupled.solve")
     f = res.faces
@@ -722,6 +756,20 @@ class FaceWaves:
     norm : ndarray (n, m)
         ``q_backward^T phi - phi_backward^T q_forward``: the symplectic normalisation.
     faces : Faces
+
+    The arrays are read-only; their shapes are checked.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
+    >>> waves = analyse(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)),
+    ...                 every=16)
+    >>> waves.index[:3].tolist(), waves.k.shape
+    ([0, 16, 32], (32, 13))
+    >>> odd = waves.faces.odd                      # dw/dx: of opposite sign going back
+    >>> bool(np.allclose(waves.phi_backward[:, odd], -waves.phi[:, odd]))
+    True
     """
 
     x: np.ndarray
@@ -851,8 +899,9 @@ def _pairs(faces: Faces, index=slice(None)):
 def analyse(faces: Faces, *, track: bool = True, every: int = 1) -> FaceWaves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
-    The waves of :class:`Faces` (:func:`_pairs`), followed from segment to segment as
-    :func:`cochlea.wfe.analyse` does (:func:`cochlea.wfe._track`), column 0 the least
+    The waves of :class:`Faces` (the pencil of ``_pairs``), followed from segment to segment as
+    :func:`cochlea.wfe.analyse` does (its assignment on the left-right eigenvector products),
+    column 0 the least
     attenuated at the base. ``track=False``: each segment's own order by ``Im k``.
     ``every`` (an integer >= 1): analyse the segments ``0, every, 2 every, ...`` only (the
     cost is proportional to their number; each segment's waves are its own, so that

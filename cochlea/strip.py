@@ -17,8 +17,8 @@ so ``k^2 = (+- sqrt(m w^2 / D_y) - q_n^2) / sqrt(e)``: one propagating pair abov
 mode's cut-on ``w_n = q_n^2 sqrt(D_y / m)`` and one evanescent pair. :func:`wavenumbers`
 computes the same waves with the wave finite element method on the package's ACM plate
 elements (a slice of ``n_elements`` across, length ``Delta``, its two edges the WFE faces),
-and :func:`closed_form` the relation above. With the fluid the plate's unknowns must sit on
-the WFE face beside the pressures; :mod:`cochlea.segments` condenses them today.
+and :func:`closed_form` the relation above. With the fluid the plate's unknowns sit on the
+WFE face beside the pressures: :func:`cochlea.coupled.segments`.
 
 Examples
 --------
