@@ -374,6 +374,19 @@ class Faces:
         d[(slice(None), *np.ix_(self.vary, self.vary))] += varying
         return d
 
+    def left_blocks(self, index=slice(None)) -> tuple[np.ndarray, np.ndarray]:
+        """``(D_LL, D_LR)`` of the segments, each ``(n, m, m)`` (``index``: of those only)."""
+        varying = self.varying[index]
+        h, m = len(self.vary) // 2, self.n_unknowns
+        ix = (slice(None), *np.ix_(self.vary[:h], self.vary[:h]))
+        out = []
+        for block, part in ((self.common[:m, :m], varying[:, :h, :h]),
+                            (self.common[:m, m:], varying[:, :h, h:])):
+            b = np.broadcast_to(block, (len(varying), m, m)).astype(complex)
+            b[ix] += part
+            out.append(b)
+        return out[0], out[1]
+
     def sums(self, index=slice(None)) -> np.ndarray:
         """``D_LL + D_LR`` of the segments ``(n, m, m)``, formed without cancellation."""
         varying = self.varying[index]
@@ -847,8 +860,8 @@ def _pairs(faces: Faces, index=slice(None)):
     ``-eta chi``.
     """
     m = faces.n_unknowns
-    d = faces.dense(index)
-    ll, c, s = d[:, :m, :m], d[:, :m, m:], faces.sums(index)
+    ll, c = faces.left_blocks(index)
+    s = faces.sums(index)
     what = f"the WFE eigenproblem at frequency={faces.frequency} Hz"
     odd = faces.odd
     if odd.size == 0:
@@ -856,7 +869,7 @@ def _pairs(faces: Faces, index=slice(None)):
         return k, lam, phi, phi, qf, qb, norm
     even = np.setdiff1d(np.arange(m), odd)
     ne, no = len(even), len(odd)
-    n = len(d)
+    n = len(ll)
     ix = np.ix_
     l0 = np.zeros((n, m + no, m + no), dtype=complex)
     l1 = np.zeros_like(l0)
