@@ -7,6 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
+from models import UNIFORM
 
 from cochlea import BoxModel, Mesh, coupled, decomposition, fe, safe, strip, wfe
 from cochlea import segments as sg
@@ -249,3 +250,23 @@ def test_every_few_segments_gives_the_same_waves_and_split_there(joined):
     assert part.residual() < 1e-8 and np.array_equal(part.total, res.v_bm[i])
     with pytest.raises(ValueError, match="every"):
         coupled.analyse(faces, every=0)
+
+
+@pytest.mark.parametrize("ratio", [0.1, 1.0])
+def test_in_a_uniform_guide_each_wave_of_the_fe_response_advances_by_its_lambda(ratio):
+    """In a uniform guide the WFE waves are exact solutions of the joined FE chain, so the
+    FE response's forward contribution of each wave grows by its lambda from one segment to
+    the next (phase-free: the contributions do not depend on the eigenvectors' scaling).
+    Contributions above 1e-4 of the response: observed 1e-7 to 5e-7 (round-off amplified by
+    their smallness); bound 1e-5. No wave of the uniform guide is reflected back."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", wfe.AliasingWarning)
+        faces = coupled.segments(UNIFORM, 1000.0, ratio, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
+        waves = coupled.analyse(faces)
+    dec = coupled.decompose(coupled.solve(faces), waves)
+    j = np.abs(waves.lam[0]) > 1e-2                     # the waves that reach a neighbour
+    f = dec.forward[:, j]
+    big = np.abs(f[:-1]) > 1e-4 * np.abs(dec.total).max()
+    assert big.sum() > 100
+    assert np.abs(f[1:] / f[:-1] - waves.lam[1:, j])[big].max() < 1e-5
+    assert np.abs(dec.backward).max() < 1e-4 * np.abs(dec.total).max()
