@@ -1,4 +1,4 @@
-"""Waves of a cross-section whose BM is an orthotropic plate joined along x (issue 14, point 3).
+"""The BM as an orthotropic plate joined along x (issue 14, point 3): waves and FE model.
 
 The paper's BM is locally reacting: its plate slices are not joined along x. Joined into the
 orthotropic strip of :mod:`cochlea.strip` (stiffness ratio ``e = D_x / D_y``, Huber's
@@ -442,8 +442,13 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     frequency : float
         Hz.
     ratio : float
-        ``e = D_x / D_y``, finite and > 0. (At ``e = 0`` the slices are not joined: the
-        paper's locally reacting BM is :func:`faces_of` of its segments.)
+        ``e = D_x / D_y``, finite and >= 0. At 0 the joined plate's rotations ``dw/dx`` have
+        no stiffness: its segments' waves are still those of the locally reacting section
+        in the limit ``Delta -> 0`` (:func:`wfe_wavenumbers`), but :func:`solve` refuses it
+        (its response has a spurious layer at the stapes); the paper's locally reacting BM
+        is :func:`faces_of` of its own segments. A small ratio makes the flexural wave
+        short (``|k| ~ e^(-1/4)``): :class:`cochlea.wfe.AliasingWarning` when the segments
+        do not resolve it (:func:`flexural_wavenumber`).
     mesh : Mesh, optional
         Default ``Mesh()``.
     centres : array_like, optional
