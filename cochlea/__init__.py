@@ -20,6 +20,7 @@ from . import (  # noqa: E402  (the public modules, see DESIGN.md)
     fe,
     mesh,
     onedim,
+    outlook,
     parameters,
     partition,
     quantities,
@@ -41,6 +42,6 @@ from .readings import Reading  # noqa: E402
 from .study import Study  # noqa: E402
 
 __all__ = ["BoxModel", "Mesh", "Reading", "Study", "chambers", "claims", "click", "coupled",
-           "decomposition", "dispersion", "ducts", "elements", "fe", "mesh", "onedim",
+           "decomposition", "dispersion", "ducts", "elements", "fe", "mesh", "onedim", "outlook",
            "parameters", "partition", "quantities", "readings", "safe", "scaling", "segments",
            "statespace", "strip", "study", "sweeps", "tuning", "wfe", "wkb", "__version__"]

@@ -12,6 +12,10 @@ Three layers:
 * An :class:`Outcome` is a claim checked: the value, and its **status**: ``"reproduced"``
   (inside the interval, computed with Table 1 read literally), ``"reading"`` (inside the
   interval under another reading, named on the claim) or ``"not reproduced"``.
+* A sentence about a model the paper does not build (its outlook, Sec. V) is a
+  **prediction**: its claims compute it with Table 1 read literally plus the model the
+  claim names (``beyond``), and their status is ``"prediction holds"`` or
+  ``"prediction fails"`` — never "reproduced", which the paper's own results keep.
 
 :func:`check` raises :class:`ReproductionDrift` when the status is not the one the book
 states (in either direction), :class:`ClaimError` when the value is not finite, and
@@ -50,10 +54,13 @@ from .study import Study
 
 __all__ = ["Sentence", "Claim", "Outcome", "Outcomes", "ReproductionDrift", "ClaimError",
            "SENTENCES", "CRITERIA", "CLAIMS", "interval", "claim", "check", "check_all",
-           "show", "counts", "STATUSES"]
+           "show", "counts", "STATUSES", "PREDICTION_STATUSES", "OUTLOOK_FREQUENCIES",
+           "OUTLOOK_RATIOS"]
 
 MM = 1e-3
-STATUSES = ("reproduced", "reading", "not reproduced")
+STATUSES = ("reproduced", "reading", "not reproduced", "prediction holds", "prediction fails")
+#: The statuses of a prediction's claims (a :class:`Sentence` with ``prediction=True``).
+PREDICTION_STATUSES = STATUSES[3:]
 
 
 class ReproductionDrift(AssertionError):
@@ -135,6 +142,12 @@ CRITERIA = {
     "less rapid fall-off": ((0.0, math.inf), "over the first 1 mm apical of the FE peak (the "
                             "precision of 'about 22 mm') the WKB falls by more dB than the FE"),
     "converges": ((1.0, 1.0), "1 = the iteration converged"),
+    "modified": ((0.01, math.inf), "changed by more than 1% (beyond 'not significantly "
+                 "different')"),
+    "still largely": ((0.0, 0.5), "wave 2 changed by at most half as much as the slow wave "
+                      "(the contrast of 'modified' and 'still largely')"),
+    "not multiple": ((0.0, 1.0), "at most one wave propagates at any one place"),
+    "multiple": ((2.0, math.inf), "at least two waves propagate together at one place"),
 }
 
 
@@ -157,6 +170,8 @@ class Sentence:
         The interval, from :func:`interval` or :data:`CRITERIA`.
     why : str
         How the interval follows from the wording.
+    prediction : bool
+        A statement about a model the paper does not build (its outlook, Sec. V).
     """
 
     key: str
@@ -166,9 +181,11 @@ class Sentence:
     unit: str
     accept: tuple[float, float]
     why: str
+    prediction: bool = False
 
 
-def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=None):
+def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=None,
+       prediction=False):
     if wording in CRITERIA:
         accept, reason = CRITERIA[wording]
         why = why or f"'{wording}': {reason}"
@@ -180,7 +197,7 @@ def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=Non
                       "range": "the stated range",
                       "at least": "'at least': the stated bound, less rounding",
                       "exact": "an exact count"}[wording]
-    return Sentence(key, where, quote, stated, unit, accept, why)
+    return Sentence(key, where, quote, stated, unit, accept, why, prediction)
 
 
 _ADDED = interval("about", "0.27")
@@ -456,6 +473,41 @@ SENTENCES: dict[str, Sentence] = {s.key: s for s in [
         unit="dB",
         wording="about",
         number="100"),
+    _s(
+        key="active_slow",
+        where="Sec. V",
+        quote="If the BM dynamics were active, but still locally reacting … the properties of "
+              "the slow wave will be modified by the active components of Z_BM",
+        stated="modified",
+        unit="relative change",
+        wording="modified",
+        prediction=True),
+    _s(
+        key="active_fluid",
+        where="Sec. V",
+        quote="… the other wave would still largely be determined by the evanescent higher "
+              "order fluid mode",
+        stated="still largely the fluid mode",
+        unit="ratio",
+        wording="still largely",
+        prediction=True),
+    _s(
+        key="coupling_only",
+        where="Sec. V",
+        quote="It is only when additional forms of longitudinal coupling are included in the "
+              "model, that multiple propagating modes might be expected",
+        stated="not multiple without longitudinal coupling",
+        unit="waves",
+        wording="not multiple"),
+    _s(
+        key="coupling_multiple",
+        where="Sec. V",
+        quote="It is only when additional forms of longitudinal coupling are included in the "
+              "model, that multiple propagating modes might be expected",
+        stated="multiple with longitudinal coupling",
+        unit="waves",
+        wording="multiple",
+        prediction=True),
 ]}
 _MASS_1D = (0.03 + _ADDED[0], 0.03 + _ADDED[1])
 SENTENCES["mass_1d"] = Sentence(**{**SENTENCES["mass_1d"].__dict__, "accept": _MASS_1D})
@@ -480,6 +532,9 @@ class Claim:
         The chapter that checks and explains it.
     compute : callable
         ``compute(study, reading) -> float`` in ``sentence.unit``.
+    beyond : str
+        For a prediction: the model the computation adds to Table 1 read literally (the
+        paper does not build it); empty otherwise.
     """
 
     key: str
@@ -489,10 +544,18 @@ class Claim:
     expected: str
     chapter: str
     compute: Callable[[Study, Reading], float] = field(repr=False)
+    beyond: str = ""
 
     def __post_init__(self) -> None:
-        if self.expected not in STATUSES:
-            raise ValueError(f"expected must be one of {STATUSES}, got {self.expected!r}")
+        allowed = PREDICTION_STATUSES if self.sentence.prediction else STATUSES[:3]
+        if self.expected not in allowed:
+            raise ValueError(f"claim {self.key!r}: expected must be one of {allowed}, got "
+                             f"{self.expected!r}")
+        if self.sentence.prediction and not (self.beyond and self.reading.literal):
+            raise ValueError(f"claim {self.key!r}: a prediction is computed with Table 1 "
+                             "read literally plus a model beyond the paper, named in beyond")
+        if self.beyond and not self.sentence.prediction:
+            raise ValueError(f"claim {self.key!r}: beyond is for predictions only")
         if self.expected == "reproduced" and not self.reading.literal:
             raise ValueError(f"claim {self.key!r}: 'reproduced' is for Table 1 read literally, "
                              f"but its reading is {self.reading.label}")
@@ -503,7 +566,8 @@ class Claim:
 CLAIMS: dict[str, Claim] = {}
 
 
-def claim(*, sentence: str, meaning: str, chapter: str, expect: dict[str, str]):
+def claim(*, sentence: str, meaning: str, chapter: str, expect: dict[str, str],
+          beyond: str = ""):
     """Declare the claims of a compute function ``f(study, reading) -> float``.
 
     ``sentence``: the key of the paper's :class:`Sentence` in :data:`SENTENCES`;
@@ -512,14 +576,15 @@ def claim(*, sentence: str, meaning: str, chapter: str, expect: dict[str, str]):
     key's suffix names its reading: ``key`` alone is Table 1 read literally,
     ``key@figures`` the FE figures' reading (:data:`~cochlea.readings.FIGURES`),
     ``key@fig2`` Fig. 2's (:data:`~cochlea.readings.FIG2`), ``key@1ch-added`` etc. any
-    other.
+    other. ``beyond``: for a prediction, the model beyond the paper its computation adds.
     """
     def register(f):
         for key, status in expect.items():
             reading = _reading_of(key)
             if key in CLAIMS:
                 raise ValueError(f"claim {key!r} is declared twice")
-            CLAIMS[key] = Claim(key, SENTENCES[sentence], meaning, reading, status, chapter, f)
+            CLAIMS[key] = Claim(key, SENTENCES[sentence], meaning, reading, status, chapter, f,
+                                beyond)
         return f
     return register
 
@@ -907,6 +972,61 @@ def _backward_level_wkb(study, reading):
     return study.decomposition_wkb(reading)[0].backward_level(_window(study, reading))
 
 
+# ---- Sec. V: the outlook ---------------------------------------------------------------
+#: The frequencies of the longitudinal-coupling claims, Hz: the paper's 1 kHz and the two
+#: octaves above it (the characteristic place moves basally, leaving more of the cochlea
+#: apical of it).
+OUTLOOK_FREQUENCIES = (1e3, 2e3, 4e3)
+#: The BM's longitudinal over radial bending stiffness of the prediction: a strongly
+#: orthotropic BM and the isotropic plate (:mod:`cochlea.coupled`).
+OUTLOOK_RATIOS = (0.01, 1.0)
+_ZWEIG = "Zweig's active BM at the 1D box's largest stable gain"
+_JOINED = ("the BM joined along x (D_x/D_y = "
+           + " and ".join(f"{e:g}" for e in OUTLOOK_RATIOS) + ")")
+_IDENTIFIED = "where the passive wave 2 is within 10% of the fluid mode −i/√b (Eq. 9)"
+_PROPAGATING = "propagating: losing less than a neper per wavelength"
+
+
+@claim(sentence="active_slow", chapter="beyond", beyond=_ZWEIG,
+       meaning="the slow wave's largest relative change of k, " + _IDENTIFIED,
+       expect={"active_slow": "prediction holds"})
+def _active_slow(study, reading):
+    return study.active_change(("analytic", reading)).largest_change(0)
+
+
+@claim(sentence="active_fluid", chapter="beyond", beyond=_ZWEIG,
+       meaning="wave 2's largest relative change of k over the slow wave's, " + _IDENTIFIED,
+       expect={"active_fluid": "prediction holds"})
+def _active_fluid(study, reading):
+    c = study.active_change(("analytic", reading))
+    return c.largest_change(1) / c.largest_change(0)
+
+
+@claim(sentence="coupling_only", chapter="beyond",
+       meaning="the most waves propagating together at one place, locally reacting BM "
+               f"(section eigenproblem, 1, 2 and 4 kHz; {_PROPAGATING})",
+       expect={"coupling_only": "reproduced", "coupling_only@figures": "reading"})
+def _coupling_only(study, reading):
+    return study.propagation(("fe", reading), OUTLOOK_FREQUENCIES).most()
+
+
+@claim(sentence="coupling_multiple", chapter="beyond", beyond=_JOINED,
+       meaning="the most waves propagating together at one place (section eigenproblem, "
+               f"1, 2 and 4 kHz; {_PROPAGATING})",
+       expect={"coupling_multiple": "prediction holds"})
+def _coupling_multiple(study, reading):
+    return study.propagation(("fe", reading), OUTLOOK_FREQUENCIES, OUTLOOK_RATIOS).most()
+
+
+@claim(sentence="coupling_multiple", chapter="beyond", beyond=_JOINED,
+       meaning="the most waves propagating together at one place basal of the "
+               "characteristic place of Eq. (11)'s map (1, 2 and 4 kHz)",
+       expect={"coupling_multiple_basal": "prediction fails"})
+def _coupling_multiple_basal(study, reading):
+    return study.propagation(("fe", reading), OUTLOOK_FREQUENCIES,
+                             OUTLOOK_RATIOS).most("basal")
+
+
 # ---- checking --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Outcome:
@@ -923,7 +1043,10 @@ class Outcome:
 
     @property
     def status(self) -> str:
-        """"reproduced", "reading" or "not reproduced"."""
+        """One of :data:`STATUSES`: "reproduced", "reading", "not reproduced", or for a
+        prediction "prediction holds" or "prediction fails"."""
+        if self.claim.sentence.prediction:
+            return PREDICTION_STATUSES[0] if self.holds else PREDICTION_STATUSES[1]
         if not self.holds:
             return "not reproduced"
         return "reproduced" if self.claim.reading.literal else "reading"
@@ -934,7 +1057,8 @@ class Outcome:
         lo, hi = s.accept
         return [f"{s.where}: {c.meaning}", s.stated, _fmt(self.value, s.unit),
                 f"[{_num(lo)}, {_num(hi)}] ({s.why})",
-                "Table 1 literally" if c.reading.literal else c.reading.label, self.status]
+                ("Table 1 literally" if c.reading.literal else c.reading.label)
+                + (f" + {c.beyond}" if c.beyond else ""), self.status]
 
     def __str__(self) -> str:
         claim_, paper, here, accepted, reading, status = self.cells()

@@ -22,7 +22,7 @@ __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_
            "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
            "active_responses", "growth_rates", "strip_dispersion", "coupled_waves",
-           "sweep_scaling"]
+           "propagation_counts", "sweep_scaling"]
 
 #: Okabe-Ito colours: black, orange, sky blue, bluish green, vermillion, blue, reddish
 #: purple, yellow.
@@ -1099,6 +1099,56 @@ def coupled_waves(x, wave_sets, labels) -> Figure:
     ax.set_xlim(0, x.max() * 1e3 * 1.02)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
+    return fig
+
+
+def propagation_counts(*propagations) -> Figure:
+    """How many waves propagate together along x, one panel per frequency.
+
+    ``propagations``: :class:`cochlea.outlook.Propagation` results at the same frequencies
+    and positions; one step line per ratio ``e = D_x / D_y`` of each, and a dashed line at
+    each frequency's characteristic place.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, outlook
+    >>> p = outlook.propagating_counts(BoxModel(), [1e3, 2e3], [0.0], [5e-3, 30e-3])
+    >>> len(propagation_counts(p).axes)
+    2
+    """
+    from .outlook import Propagation
+
+    if not propagations:
+        raise TypeError("propagation_counts needs at least one Propagation")
+    ps = [check_instance(f"propagations[{i}]", p, Propagation)
+          for i, p in enumerate(propagations)]
+    first = ps[0]
+    for i, p in enumerate(ps[1:], 1):
+        if not (np.array_equal(p.frequencies, first.frequencies)
+                and np.array_equal(p.x, first.x)):
+            raise ValueError(f"propagations[{i}] has other frequencies or positions than "
+                             "propagations[0]")
+    lines = [(e, p.counts[:, j]) for p in ps for j, e in enumerate(p.ratios)]
+    nf = len(first.frequencies)
+    fig = Figure(figsize=(6.4, 1.2 + 1.4 * nf), layout="constrained")
+    axes = fig.subplots(nf, 1, sharex=True, squeeze=False)[:, 0]
+    top = max(max(int(p.counts.max()) for p in ps), 1)
+    for i, (ax, f, place) in enumerate(zip(axes, first.frequencies, first.places,
+                                           strict=True)):
+        for j, (e, n) in enumerate(lines):
+            ax.step(first.x * 1e3, n[i] + 0.06 * (j - (len(lines) - 1) / 2), where="mid",
+                    color=PALETTE[j % len(PALETTE)], lw=1.6,
+                    label="locally reacting" if e == 0 else f"e = {e:g}")
+        ax.axvline(place * 1e3, color="0.4", ls="--", lw=1)
+        ax.text(place * 1e3, top + 0.3, " characteristic place", fontsize=8, va="center",
+                color="0.3")
+        ax.set_ylim(-0.3, top + 0.6)
+        ax.set_yticks(range(top + 1))
+        ax.set_ylabel("waves")
+        ax.set_title(f"{f / 1e3:g} kHz", fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper left")
+    axes[-1].set_xlabel("x (mm)")
     return fig
 
 

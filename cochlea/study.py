@@ -35,13 +35,15 @@ from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import decomposition, dispersion, fe, segments, sweeps, wfe, wkb
+from . import decomposition, dispersion, fe, outlook, segments, statespace, sweeps, wfe, wkb
 from .mesh import Mesh
 from .parameters import BoxModel, check_frequency
+from .partition import UnstableWarning, Zweig
 from .readings import FIG2, FIGURES, KINDS, LITERAL, Reading
 
 __all__ = ["Study", "CASES"]
@@ -230,6 +232,42 @@ class Study:
         """The forward root of Eq. (7) with Table 1's 1D mass 0.3 kg/m², ``(len(x),)``."""
         reading = LITERAL if chambers == 2 else Reading(chambers=chambers)
         return dispersion.wavenumber_1d(self.model(("one_d", reading)), x, self.frequency)
+
+    # ---- the outlook (Sec. V) ------------------------------------------------------------
+    def stable_gain(self) -> float:
+        """The largest stable gain of Zweig's active BM in the 1D box of Eq. (7).
+
+        :func:`cochlea.statespace.stable_gain` on the ``"one_d"`` case with
+        :class:`~cochlea.partition.Zweig`'s defaults, 40 cells, Padé order 8, to 0.004.
+        """
+        return self._get(("stable_gain",), lambda: statespace.stable_gain(
+            self.model("one_d").replace(partition=Zweig()), 40, 8, tol=4e-3))
+
+    def active_change(self, case="analytic") -> outlook.ActiveChange:
+        """Eq. (9)'s waves of an analytic case with Zweig's BM at :meth:`stable_gain`.
+
+        The gain is beyond the BM's passive range (so :class:`~cochlea.partition.Zweig`
+        warns) but within the time-domain stable one: the warning is not raised here.
+        """
+        kind, reading = self.case(case, "analytic")
+        if kind != "analytic":
+            raise ValueError(f"case must be an analytic case (Eq. 9), got the kind {kind!r}")
+
+        def make():
+            gain = self.stable_gain()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UnstableWarning)
+                return outlook.active_change(self.model((kind, reading)), self.frequency, gain)
+        return self._get(("active", kind, reading), make)
+
+    def propagation(self, case="fe", frequencies=(1e3, 2e3, 4e3),
+                    ratios=(0.0,)) -> outlook.Propagation:
+        """:func:`cochlea.outlook.propagating_counts` of a case on this study's mesh."""
+        kind, reading = self.case(case)
+        key = ("propagation", kind, reading, tuple(map(float, frequencies)),
+               tuple(map(float, ratios)))
+        return self._get(key, lambda: outlook.propagating_counts(
+            self.model((kind, reading)), frequencies, ratios, mesh=self.mesh))
 
     def place(self, case="fe_reading") -> float:
         """The natural-frequency place ``l ln(w_B / w)`` of the case's map (Eq. 11), m."""

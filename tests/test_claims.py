@@ -168,7 +168,8 @@ def test_unknown_claim(study):
 def test_report_and_display(monkeypatch, study):
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 4.1))
     outs = claims.show(study, "fake", "h")
-    assert claims.counts(outs) == {"reproduced": 2, "reading": 0, "not reproduced": 0}
+    assert claims.counts(outs) == {"reproduced": 2, "reading": 0, "not reproduced": 0,
+                                   "prediction holds": 0, "prediction fails": 0}
     html = outs._repr_html_()
     assert html.count("<tr>") == 1 + len(outs) and "overflow-wrap" in html
     linked = outs.to_html(links=True, numbered=True)
@@ -183,3 +184,52 @@ def test_sentences_and_claims_are_well_formed():
         assert s.where and s.quote and s.stated and s.why, s.key
     for c in claims.CLAIMS.values():
         assert c.meaning and c.chapter and c.sentence is claims.SENTENCES[c.sentence.key], c.key
+
+
+# ---- predictions (Sec. V) -------------------------------------------------------------
+def _prediction(compute, **changes) -> claims.Claim:
+    base = claims.CLAIMS["coupling_multiple"]
+    return dataclasses.replace(base, key="fake", compute=compute, **changes)
+
+
+def test_a_prediction_holds_or_fails_never_reproduced(monkeypatch, study):
+    monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 3.0))
+    out = claims.check("fake", study)
+    assert out.status == "prediction holds" and "+ the BM joined along x" in str(out)
+    monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 1.0,
+                                                           expected="prediction fails"))
+    assert claims.check("fake", study).status == "prediction fails"
+    monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 1.0))
+    with pytest.raises(claims.ReproductionDrift, match="expected: PREDICTION HOLDS"):
+        claims.check("fake", study)
+
+
+@pytest.mark.parametrize("changes, pattern", [
+    ({"expected": "reproduced"}, "expected must be one of .'prediction holds'"),
+    ({"beyond": ""}, "plus a model beyond the paper"),
+    ({"reading": FIGURES}, "plus a model beyond the paper"),
+])
+def test_a_prediction_is_declared_as_one(changes, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        _prediction(lambda s, r: 3.0, **changes)
+
+
+def test_only_a_prediction_names_a_model_beyond_the_paper():
+    with pytest.raises(ValueError, match="beyond is for predictions only"):
+        _fake(lambda s, r: 4.1, beyond="an active BM")
+    with pytest.raises(ValueError, match="expected must be one of .'reproduced'"):
+        _fake(lambda s, r: 4.1, expected="prediction holds")
+
+
+def test_every_prediction_claim_names_its_model():
+    predictions = [c for c in claims.CLAIMS.values() if c.sentence.prediction]
+    assert {c.sentence.key for c in predictions} == {"active_slow", "active_fluid",
+                                                     "coupling_multiple"}
+    assert all(c.beyond and c.reading.literal for c in predictions)
+
+
+def test_outlook_identification_is_the_good_agreement_criterion():
+    from cochlea import outlook
+
+    lo, hi = claims.CRITERIA["good agreement"][0]
+    assert outlook.IDENTIFIED == pytest.approx(hi - 1) == pytest.approx(1 - lo)

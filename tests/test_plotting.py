@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cochlea import BoxModel, plotting
+from cochlea import BoxModel, outlook, plotting
 
 X = np.linspace(0.0, 35e-3, 8)
 V = np.exp(-1j * 1e3 * X)
@@ -139,6 +139,12 @@ def test_bad_chamber_plots(call, error, match):
      "k_exact must be a non-empty list"),
     (lambda: plotting.coupled_waves(X, [np.ones(8)], ["a"]), ValueError,
      r"wave_sets\[0\] must have shape"),
+    (lambda: plotting.propagation_counts(), TypeError, "needs at least one Propagation"),
+    (lambda: plotting.propagation_counts("counts"), TypeError, r"propagations\[0\] must be"),
+    (lambda: plotting.propagation_counts(
+        outlook.propagating_counts(BoxModel(), [1e3], [0.0], [5e-3]),
+        outlook.propagating_counts(BoxModel(), [2e3], [0.0], [5e-3])), ValueError,
+     r"propagations\[1\] has other frequencies"),
 ])
 def test_bad_issue14_plots(call, error, match):
     with pytest.raises(error, match=match):
