@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cochlea import BoxModel, plotting
+from cochlea import BoxModel, outlook, plotting
 
 X = np.linspace(0.0, 35e-3, 8)
 V = np.exp(-1j * 1e3 * X)
@@ -145,6 +145,12 @@ def test_bad_chamber_plots(call, error, match):
      TypeError, r"marks\[0\] must be a triple"),
     (lambda: plotting.joined_response(X, [V], ["a"], X, V, [V], ["b", "c"]), ValueError,
      "contribution_labels must hold 1 labels"),
+    (lambda: plotting.propagation_counts(), TypeError, "needs at least one Propagation"),
+    (lambda: plotting.propagation_counts("counts"), TypeError, r"propagations\[0\] must be"),
+    (lambda: plotting.propagation_counts(
+        outlook.propagating_counts(BoxModel(), [1e3], [0.0], [5e-3]),
+        outlook.propagating_counts(BoxModel(), [2e3], [0.0], [5e-3])), ValueError,
+     r"propagations\[1\] has other frequencies"),
 ])
 def test_bad_issue14_plots(call, error, match):
     with pytest.raises(error, match=match):
