@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from models import UNIFORM
+from models import PAPER, UNIFORM
 
 from cochlea import BoxModel, Mesh, coupled, decomposition, fe, safe, strip, wfe
 from cochlea import segments as sg
@@ -270,3 +270,24 @@ def test_in_a_uniform_guide_each_wave_of_the_fe_response_advances_by_its_lambda(
     assert big.sum() > 100
     assert np.abs(f[1:] / f[:-1] - waves.lam[1:, j])[big].max() < 1e-5
     assert np.abs(dec.backward).max() < 1e-4 * np.abs(dec.total).max()
+
+
+def test_table1_literal_two_propagating_waves_and_the_second_carries_almost_nothing():
+    """Table 1 read literally at 1 kHz, ratio 1, 1024 segments (resolved): the full model's
+    WFE has two waves propagating together apically only (from ~32 mm, as the sections of
+    cochlea.outlook), and the FE response there is wave 1's; the second propagating wave's
+    RMS share is observed 4e-6 there (2e-3 over the whole cochlea); bound 1e-3 there."""
+    model = PAPER                                       # Table 1 read literally
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", wfe.AliasingWarning)
+        res = coupled.solve(coupled.segments(model, 1000.0, 1.0, Mesh(nx=1024)))
+        waves = coupled.analyse(res.faces, every=16)
+    dec = coupled.decompose(res, waves)
+    prop = coupled.propagating(waves.k)
+    two = prop.sum(axis=1) >= 2
+    cols = np.unique(np.nonzero(prop)[1])
+    assert len(cols) == 2 and cols[0] == 0 and prop.sum(axis=1).max() == 2
+    assert waves.x[two].min() > model.characteristic_place(1000.0) + 5e-3
+    stretch = (waves.x[two].min() - 1e-6, model.length)
+    assert waves.share(dec, cols[1], stretch) < 1e-3
+    assert waves.share(dec, 0, stretch) > 0.9
