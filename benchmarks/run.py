@@ -54,14 +54,16 @@ MODEL = BoxModel(bm_mass=BM_MASS_FE, stiffness_mass=BM_MASS_FE + 0.444)
 FREQUENCY = 1000.0
 
 
-def measure(func, repeat: int = 5, memory: bool = True, warmup: bool = True) -> dict:
+def measure(func, repeat: int = 5, memory: bool = True, warmup: bool = True,
+            done=()) -> dict:
     """Median and minimum wall time (s) of ``func()`` over ``repeat`` runs, and (``memory``)
     its peak numpy memory (MiB) in one more run under tracemalloc; ``warmup``: one run
-    first, untimed (imports, caches)."""
+    first, untimed (imports, caches). ``done``: wall times (s) of runs already made, which
+    count among the ``repeat``."""
     if warmup:
         func()
-    times = []
-    for _ in range(repeat):
+    times = list(done)
+    for _ in range(repeat - len(times)):
         t0 = time.perf_counter()
         func()
         times.append(time.perf_counter() - t0)
@@ -75,17 +77,23 @@ def measure(func, repeat: int = 5, memory: bool = True, warmup: bool = True) -> 
             "peak_mib": peak, "repeat": repeat}
 
 
-def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True) -> dict[str, dict]:
+def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
+               slow: float | None = None) -> dict[str, dict]:
     """The paper-sized analyses: FE solve, WFE analysis, decompositions.
 
     ``warmup=False`` skips each item's untimed first run (the book's chapter: with
     ``repeat >= 3`` the median already discards one slow first run). ``beyond=False`` leaves
     out the models beyond the paper (the active partition, the 1D state space, the coupled
-    BM), which ``make bench`` times against their issues' targets."""
+    BM), which ``make bench`` times against their issues' targets. ``slow`` (s): an item
+    whose first run took longer is not run again: that run is its time (``repeat`` 1) and
+    its memory is not measured (NaN) -- the book's reduced set, where a median of three
+    is needed only against the noise of the short items."""
     mesh = Mesh()
     seg = segments.segment_stiffness(MODEL, FREQUENCY, mesh)
     res = fe.solve(MODEL, FREQUENCY, mesh)
+    t0 = time.perf_counter()
     waves = wfe.analyse(MODEL, FREQUENCY, mesh)
+    first = {"wfe.analyse (all 512 segments, tracking)": time.perf_counter() - t0}
     active = MODEL.replace(partition=partition.Zweig(gain=0.1))     # in the stable range
     model_1d = BoxModel(bm_mass=0.3, partition=partition.Zweig(gain=0.1))
     paper = {
@@ -109,7 +117,18 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True) -> dic
             res, waves, decomposition.wkb_normalise(waves, iterate=True)),
     }
     cases = {**paper, **(beyond_paper if beyond else {}), **post}
-    return {name: measure(func, repeat, warmup=warmup) for name, func in cases.items()}
+    out = {}
+    for name, func in cases.items():
+        if slow is not None and name not in first:
+            t0 = time.perf_counter()
+            func()
+            first[name] = time.perf_counter() - t0
+        if slow is not None and first[name] > slow:
+            out[name] = measure(func, 1, memory=False, warmup=False, done=[first[name]])
+        else:
+            done = [first[name]] if slow is not None else []
+            out[name] = measure(func, repeat, warmup=warmup, done=done)
+    return out
 
 
 def two_chambers(repeat: int = 5) -> dict[str, dict]:

@@ -24,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 
 from . import ducts
@@ -200,19 +201,63 @@ def block_tridiagonal_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray
                          f"{rhs.shape}")
     g = np.empty((n - 1, m, m), dtype=complex)
     y = np.empty((n, m), dtype=complex)
-    a = diag[0]
+    b = np.empty((m, m + 1), dtype=complex, order="F")
+    a = diag[0].copy()
     r = rhs[0]
     for i in range(n - 1):
-        sol = np.linalg.solve(a, np.column_stack([upper[i], r]))
+        b[:, :m], b[:, m] = upper[i], r
+        sol = _gesv(a, b, overwrite_a=True)[2]
         g[i], y[i] = sol[:, :m], sol[:, m]
         lower = upper[i].T
         a = diag[i + 1] - lower @ g[i]
         r = rhs[i + 1] - lower @ y[i]
-    x = np.empty((n, m), dtype=complex)
+    return _back_substitute(g, y, a, r)
+
+
+#: LAPACK's partially pivoted LU solve, called directly (numpy's wrapper costs about as much
+#: as the 45 x 45 factorisation itself on the paper's face)
+_gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
+
+
+def _back_substitute(g, y, a, r):
+    """The block Thomas back substitution ``x_i = y_i - G_i x_{i+1}`` (last: ``a x = r``)."""
+    x = np.empty((len(y), len(r)), dtype=complex)
     x[-1] = np.linalg.solve(a, r)
-    for i in range(n - 2, -1, -1):
+    for i in range(len(y) - 2, -1, -1):
         x[i] = y[i] - g[i] @ x[i + 1]
     return x
+
+
+def _solve_blocks(seg: Segments) -> np.ndarray:
+    """The block elimination of :func:`block_tridiagonal_solve` on the joined segments, each
+    face's blocks assembled when they are needed (the fluid's, the same on every face, plus
+    the BM's on its ``n_bm`` nodes) instead of stacked first: the same operations on the
+    same numbers, without writing and reading ``2 nx n_face^2`` stacked entries. Returns the
+    nodal pressures ``(nx + 1, n_face)`` for a unit stapes velocity, zero on the last face."""
+    mesh = seg.mesh
+    nf, nx, nb = mesh.n_face, mesh.nx, mesh.ny_bm + 1
+    f = seg.fluid.astype(complex)
+    sub = np.ix_(mesh.bm_face_nodes, mesh.bm_face_nodes)
+    inner, up = f[:nf, :nf] + f[nf:, nf:], f[:nf, nf:]
+    bm = seg.bm
+    g = np.empty((nx - 1, nf, nf), dtype=complex)
+    y = np.empty((nx, nf), dtype=complex)
+    b = np.empty((nf, nf + 1), dtype=complex, order="F")
+    a = f[:nf, :nf].copy()
+    a[sub] += bm[0, :nb, :nb]
+    r = stapes_flux(seg.model, seg.frequency, mesh).astype(complex)
+    for i in range(nx - 1):
+        b[:, :nf] = up
+        b[sub] += bm[i, :nb, nb:]                      # upper block of face i
+        b[:, nf] = r
+        sol = _gesv(a, b, overwrite_a=True)[2]
+        g[i], y[i] = sol[:, :nf], sol[:, nf]
+        lower = b[:, :nf].T
+        a = inner - lower @ g[i]
+        a[sub] += bm[i + 1, :nb, :nb] + bm[i, nb:, nb:]
+        r = -(lower @ y[i])
+    x = _back_substitute(g, y, a, r)
+    return np.vstack([x, np.zeros((1, nf), dtype=complex)])
 
 
 def solve(model: BoxModel | Segments, frequency: float | None = None,
@@ -273,15 +318,10 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     model, mesh = segments.model, segments.mesh
     method = _choose(method, mesh)
     ducts.check_memory(mesh, method)
-    nf, nx = mesh.n_face, mesh.nx
     if method == "modes":
         pressure = ducts.solve_pressure(ducts.duct_segments(segments))[0]
     else:
-        rhs = np.zeros(nx * nf, dtype=complex)
-        rhs[:nf] = stapes_flux(model, segments.frequency, mesh)
-        diag, upper = face_blocks(segments)
-        p = block_tridiagonal_solve(diag, upper, rhs.reshape(nx, nf))
-        pressure = np.vstack([p, np.zeros((1, nf), dtype=complex)])
+        pressure = _solve_blocks(segments)
     if not np.all(np.isfinite(pressure)):
         raise ValueError(
             f"the FE system at frequency={segments.frequency!r} Hz gave a non-finite solution "

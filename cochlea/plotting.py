@@ -18,6 +18,7 @@ from .parameters import BoxModel, check_array, check_instance, check_real
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
            "fig7_decomposition", "backward_waves", "readings_response", "cost_growth",
+           "section_growth",
            "place_map", "tuning_curves", "best_frequency_map", "tuning_along",
            "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
@@ -588,6 +589,47 @@ def cost_growth(sizes, times, labels, xlabel) -> Figure:
         ax.loglog(sizes, t, "o-", color=PALETTE[(i + 1) % len(PALETTE)], label=lab)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("median wall time (s)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def section_growth(growths, labels) -> Figure:
+    """Log-log plot of ``fe.solve``'s wall time against the nodes per face, with fitted lines.
+
+    ``growths``: a list of :class:`cochlea.quantities.CostGrowth` (one per method, each with
+    its own sections); ``labels``: one string each. Each is drawn as measured points and its
+    least-squares power law ``a n^b`` (dashed), the exponent ``b`` in the legend.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cochlea.quantities import CostGrowth
+    >>> g = CostGrowth(sections=((1, 1, 1), (2, 2, 2)), n_face=np.array([6, 15]),
+    ...                seconds=np.array([0.01, 0.05]), exponent=1.76, method="modes", nx=32)
+    >>> fig = section_growth([g], ["duct modes"])
+    >>> len(fig.axes[0].lines), fig.axes[0].get_legend().get_texts()[0].get_text()
+    (2, 'duct modes: $n^{1.76}$')
+    """
+    from .quantities import CostGrowth
+
+    if not isinstance(growths, list | tuple) or not growths:
+        raise TypeError(f"growths must be a non-empty list of CostGrowth, got {growths!r}"[:300])
+    for i, g in enumerate(growths):
+        check_instance(f"growths[{i}]", g, CostGrowth, "a cochlea.quantities.CostGrowth")
+    labels = _labels("labels", labels, len(growths))
+    fig = Figure(figsize=(6, 4), layout="constrained")
+    ax = fig.subplots()
+    for i, (g, lab) in enumerate(zip(growths, labels, strict=True)):
+        colour = PALETTE[(i + 1) % len(PALETTE)]
+        n, t = g.n_face.astype(float), g.seconds
+        a = np.exp(np.mean(np.log(t) - g.exponent * np.log(n)))
+        ax.loglog(n, t, "o", color=colour, label=f"{lab}: $n^{{{g.exponent:.2f}}}$")
+        ax.loglog(n, a * n**g.exponent, "--", color=colour, lw=1)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("pressure nodes per face, $n$")
+    ax.set_ylabel("wall time (s)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     return fig

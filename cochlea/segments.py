@@ -26,6 +26,8 @@ at the segment centre (Eqs. 11, 12).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -133,9 +135,18 @@ def plate_modes(model: BoxModel, mesh: Mesh):
     (True, True)
     """
     mesh = _model_mesh(model, mesh)
-    sl = bm_slice(mesh.spacing(model), model.bm_width, mesh.ny_bm)
+    return _plate(mesh.spacing(model), model.bm_width, mesh.ny_bm)[:3]
+
+
+@functools.lru_cache(maxsize=32)
+def _plate(delta: float, bm_width: float, ny_bm: int):
+    """The slice, its in-vacuo modes and its radial eigenvalue, computed once per geometry
+    (a pure function of the three numbers; the arrays are read-only so that the cached
+    values cannot be changed by a caller)."""
+    sl = bm_slice(delta, bm_width, ny_bm)
+    sl = BMSlice(**{f.name: _seal(getattr(sl, f.name)) for f in dataclasses.fields(sl)})
     kappa, phi = scipy.linalg.eigh(sl.stiffness, sl.mass)
-    return sl, kappa, phi
+    return sl, _seal(kappa), _seal(phi), radial_eigenvalue(sl)
 
 
 def radial_eigenvalue(sl) -> float:
@@ -373,8 +384,7 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     kx, mx = linear_1d(delta)
     k0sq = (omega / model.sound_speed) ** 2
     fluid = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)
-    sl, kappa, _ = plate_modes(model, mesh)
-    kappa_radial = radial_eigenvalue(sl)
+    sl, kappa, _, kappa_radial = _plate(delta, model.bm_width, mesh.ny_bm)
     if kappa[0] < 0.99 * kappa_radial:
         warnings.warn(
             f"the BM slice (Delta = {delta:.3g} m, {mesh.ny_bm} plate elements across "

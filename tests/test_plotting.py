@@ -143,3 +143,34 @@ def test_bad_chamber_plots(call, error, match):
 def test_bad_issue14_plots(call, error, match):
     with pytest.raises(error, match=match):
         call()
+
+
+def _growth(exponent=1.5, n_face=(45, 153, 561)):
+    from cochlea.quantities import CostGrowth
+    n = np.array(n_face)
+    return CostGrowth(sections=((4, 4, 4), (8, 8, 8), (16, 16, 16)), n_face=n,
+                      seconds=0.01 * (n / 45.0) ** exponent, exponent=exponent,
+                      method="modes", nx=64)
+
+
+def test_section_growth_draws_points_and_the_fitted_line():
+    fig = plotting.section_growth([_growth(3.0), _growth(1.5)], ["blocks", "modes"])
+    ax = fig.axes[0]
+    assert len(ax.lines) == 4                                   # points and a line each
+    # the fitted line passes through exact power-law data (round-off)
+    x, y = ax.lines[1].get_data()
+    np.testing.assert_allclose(y, 0.01 * (np.asarray(x) / 45.0) ** 3.0, rtol=1e-12)
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == \
+        ["blocks: $n^{3.00}$", "modes: $n^{1.50}$"]
+
+
+@pytest.mark.parametrize("call, error, pattern", [
+    (lambda: plotting.section_growth([], ["a"]), TypeError, r"growths must be a non-empty"),
+    (lambda: plotting.section_growth([1.0], ["a"]), TypeError,
+     r"growths\[0\] must be a cochlea.quantities.CostGrowth"),
+    (lambda: plotting.section_growth([_growth()], ["a", "b"]), ValueError,
+     r"labels must hold 1 labels, got 2"),
+])
+def test_section_growth_bad_input(call, error, pattern):
+    with pytest.raises(error, match=pattern):
+        call()
