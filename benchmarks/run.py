@@ -230,6 +230,22 @@ def sections_case(sections=SECTIONS, repeat: int = 3, nx: int = 512) -> list[dic
     return rows
 
 
+def wfe_sections_case(sections=((8, 8, 8), (16, 16, 16)), n_waves: int = 10,
+                      nx: int = 512) -> list[dict]:
+    """``wfe.analyse(..., n_waves=10)`` (segments included) on refined cross-sections: the
+    least attenuated waves by Arnoldi in duct modes, followed along x (one run each; issue
+    12's target: 32 x 16 over 512 segments <= 20 s)."""
+    rows = []
+    for ny_bm, ny_rest, nz in sections:
+        mesh = Mesh(nx=nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
+        t0, c0 = time.perf_counter(), time.process_time()
+        wfe.analyse(MODEL, FREQUENCY, mesh, n_waves=n_waves)
+        rows.append({"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
+                     "n_waves": n_waves, "wall_s": time.perf_counter() - t0,
+                     "cpu_s": time.process_time() - c0})
+    return rows
+
+
 def sweeps_case(n_frequencies: int = 256, n_serial: int = 16, kind: str = "dask") -> dict:
     """Sweeps on the paper's mesh: the serial overhead, and 1 vs 2 workers of ``kind``.
 
@@ -304,8 +320,12 @@ def main(argv=None) -> int:
     seconds = [r["modes"]["min_s"] for r in rows]
     exponent = quantities.growth_exponent(n_face, seconds)
     print(f"duct-mode cost ~ n_face^{exponent:.2f} (fitted over n_face = {n_face})")
+    fine = wfe_sections_case(tuple(s for s in chosen if s[0] > 4))
+    for r in fine:
+        print(f"wfe.analyse(n_waves={r['n_waves']}) on {r['section']}: {r['wall_s']:.2f} s "
+              f"wall, {r['cpu_s']:.2f} s CPU")
     results = {"sections": rows, "sections_fit": {"n_face": n_face, "seconds": seconds,
-                                                  "exponent": exponent}}
+                                                  "exponent": exponent}, "wfe_sections": fine}
     if args.sections_only:
         out = Path(__file__).with_name("results_sections.json")
         out.write_text(json.dumps(results, indent=1))

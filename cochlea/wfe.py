@@ -31,6 +31,12 @@ of one segment's left eigenvectors with the next segment's right eigenvectors (N
 made scale-free and solved as an assignment problem
 (``scipy.optimize.linear_sum_assignment``), not by a greedy choice. At the base they are
 ordered by least-negative ``Im k``.
+
+On fine cross-sections (``analyse(..., n_waves=m)``) only the ``m`` least attenuated waves are
+computed, without a dense eigenproblem of the face: in the face's rigid-duct modes the
+half-size pencil is diagonal plus rank ``n_bm``, so ARPACK's shift-invert Arnoldi finds them
+in the first segment at ``O(n_face n_bm)`` a product, and each is followed along x by
+Rayleigh quotient iteration from its eigen-pair in the segment before.
 """
 
 from __future__ import annotations
@@ -201,7 +207,8 @@ class Waves:
 
     @property
     def n_waves(self) -> int:
-        """Number of eigenvalues of each ``T(n)``: ``2 n_face`` (90 on the paper's mesh)."""
+        """Number of eigenvalues of each ``T(n)`` held: ``2 n_face`` (90 on the paper's mesh),
+        or twice the ``n_waves`` that :func:`analyse` was asked for."""
         return 2 * self.k.shape[1]
 
     def amplitudes(self, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -302,8 +309,13 @@ def _forward_waves(ll, c, s, delta: float, what: str, marginal: float = 1e-10):
     ``what`` names the problem in the error raised for non-finite wavenumbers.
     """
     nu, phi = _solve_pairs(s, c)
+    return _from_pairs(nu, phi, ll @ phi, c @ phi, delta, what, marginal)
+
+
+def _from_pairs(nu, phi, ll_phi, c_phi, delta: float, what: str, marginal: float):
+    """The forward waves of eigen-pairs ``nu`` (nx, m), ``phi`` (nx, n_face, m), given
+    ``D~_LL phi`` and ``D~_LR phi``: as :func:`_forward_waves` returns them."""
     lam, log_lam = _forward_lambda(nu)
-    ll_phi, c_phi = ll @ phi, c @ phi
     qf = ll_phi + lam[:, None, :] * c_phi
     near = np.abs(np.abs(lam) - 1) < marginal
     if near.any():
@@ -316,6 +328,122 @@ def _forward_waves(ll, c, s, delta: float, what: str, marginal: float = 1e-10):
     if not np.all(np.isfinite(k)):
         raise ValueError(f"{what} gave non-finite wavenumbers (singular segment matrices?)")
     return k, lam, phi, qf, qb, norm
+
+
+def _check_mirror(seg: Segments) -> None:
+    """``ValueError`` unless the segments' BM blocks are mirror-symmetric (the fluid's are
+    by construction): what :func:`face_blocks` checks, without forming the face blocks."""
+    nb = len(seg.bm_index) // 2
+    bm = seg.bm
+    scale = np.abs(seg.fluid).max()
+    asym = max(np.abs(bm[:, :nb, :nb] - bm[:, nb:, nb:]).max(),
+               np.abs(bm[:, :nb, nb:] - np.swapaxes(bm[:, :nb, nb:], 1, 2)).max()) / scale
+    if asym > 1e-10:
+        raise ValueError(f"segments are not mirror-symmetric (relative asymmetry {asym:.2e})")
+
+
+def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
+    """Eigen-pairs of ``n_waves`` least attenuated waves of every segment, by Arnoldi.
+
+    In the rigid-duct modes of the face (:mod:`cochlea.ducts`), the half-size pencil
+    ``2 s phi = -nu c phi`` of :func:`_solve_pairs` is diagonal plus rank ``n_bm``:
+    ``2 s = diag(Delta (kappa^2 - k0^2)) + E^T 2 (B_LL + B_LR) E`` and
+    ``c = diag(lr) + E^T B_LR E``, so that ``(2 s + nu c)^-1`` costs ``O(n_face n_bm)`` a
+    product by the Woodbury identity. ARPACK's implicitly restarted Arnoldi
+    (``scipy.sparse.linalg.eigs``, to machine precision) gives the eigenvalues of largest
+    modulus of ``(2 s)^-1 c``: the pairs of smallest ``|nu|`` (``nu = -4 sin^2(k Delta/2)``,
+    the smallest ``|k|``); of ``2 n_waves + 4`` such candidates the ``n_waves`` of smallest
+    ``|Im k|`` are kept and refined by Rayleigh quotient iteration (below).
+    ``follow=False``: so in every segment. ``follow=True``: so in the first segment only;
+    each wave is then followed from segment to segment by Rayleigh quotient iteration,
+    started from its eigen-pair in the segment before (the pencil is complex symmetric, so
+    its left eigenvectors are the right ones transposed and the quotient ``nu = -x^T 2 s x /
+    x^T c x`` converges cubically; a few steps a segment).
+    Returns ``nu (nx, m)``, and the nodal ``phi``, ``D~_LL phi``, ``D~_LR phi``
+    (``(nx, n_face, m)``, ``phi`` of unit 2-norm) for :func:`_from_pairs`.
+    """
+    from scipy.sparse.linalg import LinearOperator, eigs
+
+    from .ducts import duct_segments
+
+    ds = duct_segments(seg)
+    basis, mesh = ds.basis, seg.mesh
+    nf, nb, n_seg = mesh.n_face, mesh.ny_bm + 1, seg.n
+    e = basis.bm_rows
+    et = np.ascontiguousarray(e.T)
+    delta = mesh.spacing(seg.model)
+    d = (2 * (ds.ll + ds.lr)).astype(complex)      # the fluid's 2 s: Delta (kappa^2 - k0^2)
+    lr = ds.lr
+    n_cand = min(nf - 2, 2 * n_waves + 4)
+    ncv = min(nf, max(2 * n_cand + 1, 20))
+    nu = np.empty((n_seg, n_waves), dtype=complex)
+    phi = np.empty((n_seg, nf, n_waves), dtype=complex)
+    v0 = np.ones(nf, dtype=complex)
+    dinv = 1 / d
+    p_fac = dinv[:, None] * et
+    ep = e @ p_fac
+    for n in range(n_seg):
+        c = seg.bm[n, :nb, nb:]
+        g = 2 * (seg.bm[n, :nb, :nb] + c)
+        if follow and n > 0:
+            nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, nu[n - 1], phi[n - 1])
+            continue
+        mk = np.linalg.solve(np.eye(nb) + g @ ep, g)
+
+        def op(v, c=c, mk=mk):
+            t = dinv * (lr * v + et @ (c @ (e @ v)))
+            return t - p_fac @ (mk @ (e @ t))
+
+        theta, vec = eigs(LinearOperator((nf, nf), matvec=op, dtype=complex), k=n_cand,
+                          which="LM", v0=v0, ncv=ncv, tol=0)
+        mu = -1 / theta
+        k = 1j * _forward_lambda(mu)[1] / delta
+        keep = np.argsort(np.abs(k.imag), kind="stable")[:n_waves]
+        # Ritz pairs to about 1e-9; a Rayleigh quotient step or two makes them round-off
+        nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, mu[keep], vec[:, keep])
+        v0 = vec[:, keep].sum(axis=1)
+    # to the nodes: p = Phi a, and fluxes q = Phi^-T (Phi^T D~ Phi) a
+    ny, nz = len(basis.y_eigenvalues), len(basis.z_eigenvalues)
+
+    def nodal(a, fy, fz):
+        a = a.reshape(n_seg, ny, nz, n_waves)
+        a = np.einsum("lk,njkm->njlm", fz, a, optimize=True)
+        return np.einsum("ij,njlm->nilm", fy, a, optimize=True).reshape(n_seg, nf, n_waves)
+
+    scale = np.linalg.norm(nodal(phi, basis.y_modes, basis.z_modes), axis=1, keepdims=True)
+    phi = phi / scale
+    bll, blr = seg.bm[:, :nb, :nb], seg.bm[:, :nb, nb:]
+    ep_phi = e @ phi
+    ll_phi = ds.ll[:, None] * phi + et @ (bll @ ep_phi)
+    c_phi = lr[:, None] * phi + et @ (blr @ ep_phi)
+    iy, iz = np.linalg.inv(basis.y_modes).T, np.linalg.inv(basis.z_modes).T
+    return (nu, nodal(phi, basis.y_modes, basis.z_modes), nodal(ll_phi, iy, iz),
+            nodal(c_phi, iy, iz))
+
+
+def _rayleigh(d, lr, e, et, g, c, nu, phi, steps: int = 8):
+    """Rayleigh quotient iteration on ``(diag(d) + E^T g E) x = -nu (diag(lr) + E^T c E) x``
+    for all the columns of ``phi`` (duct modes, ``(n_face, m)``) at once, from ``nu`` (m,)."""
+    nb = len(g)
+    x = phi
+    for _ in range(steps):
+        # (2 s + nu c) y = c x, by Woodbury on diag(d + nu lr) + E^T (g + nu c) E
+        rhs = lr[:, None] * x + et @ (c @ (e @ x))
+        dinv = 1 / (d[:, None] + lr[:, None] * nu[None, :])          # (n_face, m)
+        t = dinv * rhs
+        gm = g[None] + nu[:, None, None] * c[None]                   # (m, nb, nb)
+        k = np.eye(nb) + gm @ ((e[None] * dinv.T[:, None, :]) @ et)
+        z = np.linalg.solve(k, (gm @ (e @ t).T[:, :, None]))[:, :, 0]   # (m, nb)
+        y = t - dinv * (et @ z.T)
+        y = y / np.linalg.norm(y, axis=0)
+        sy = d[:, None] * y + et @ (g @ (e @ y))
+        cy = lr[:, None] * y + et @ (c @ (e @ y))
+        new = -np.sum(y * sy, axis=0) / np.sum(y * cy, axis=0)
+        done = np.abs(new - nu) <= 1e-14 * np.abs(new)
+        nu, x = new, y
+        if done.all():
+            break
+    return nu, x
 
 
 def _track(phi, qf, qb, norm, order0):
@@ -338,7 +466,8 @@ def _track(phi, qf, qb, norm, order0):
 
 
 def analyse(model: BoxModel | Segments, frequency: float | None = None,
-            mesh: Mesh | None = None, *, track: bool = True) -> Waves:
+            mesh: Mesh | None = None, *, track: bool = True,
+            n_waves: int | None = None) -> Waves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
     Call it as ``analyse(seg)`` with the :class:`~cochlea.segments.Segments` that
@@ -355,6 +484,18 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     track : bool
         Follow waves along x (default). If False, each segment's waves are ordered by
         least-negative ``Im k`` on their own.
+    n_waves : int, optional
+        ``None`` (default): all ``n_face`` forward waves of every segment, from the dense
+        half-size eigenproblem (LAPACK ``zgeev``, ``O(n_face^3)`` a segment). An integer
+        ``m`` in ``[1, n_face - 2]``: only the ``m`` least attenuated, for fine
+        cross-sections, without a dense eigenproblem of the face: shift-invert Arnoldi
+        (ARPACK) in the face's rigid-duct modes, where the pencil is diagonal plus rank
+        ``n_bm`` and each product costs ``O(n_face n_bm)``. The candidates are the
+        ``2 m + 4`` waves of smallest ``|k|`` (``|nu|`` of the pencil, Eq. 32 with
+        ``nu = lambda + 1/lambda - 2``), of which the ``m`` of smallest ``|Im k|`` are kept,
+        per segment: a wave of small ``|Im k|`` but a wavenumber longer than all candidates'
+        would be missed (none is on the book's sections; tested against the dense path).
+        Tracking (``track``) then follows the ``m`` columns.
 
     Returns
     -------
@@ -374,20 +515,36 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     >>> k = waves.k[:, 0]                          # the slow wave, tracked along x
     >>> bool(np.all(k.imag < 0)), round(float(k.real.max()) * 1e-3, 1)   # 1/mm
     (True, 8.9)
+
+    The four least attenuated waves only (Arnoldi in duct modes), the same slow wave:
+
+    >>> few = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh, n_waves=4)
+    >>> few.k.shape, bool(np.allclose(few.k[:, 0], k, rtol=1e-9))
+    ((256, 4), True)
     """
     if not isinstance(track, bool | np.bool_):
         raise TypeError(f"track must be True or False, got {type(track).__name__} {track!r}")
     segments = resolve(model, frequency, mesh, "wfe.analyse")
+    if n_waves is not None:
+        n_waves = check_integer("n_waves", n_waves, 1, segments.mesh.n_face - 2)
     delta = segments.mesh.spacing(segments.model)
-    s, c, ll = face_blocks(segments)
     # |lambda| = 1 to round-off (a lossless propagating pair): forward = positive power flow;
     # with an active partition also every pair within 5 % of |lambda| = 1 (a forward wave may
     # grow; the evanescent fluid modes, which carry little power, lie further from it)
-    k, lam, phi, qf, qb, norm = _forward_waves(
-        ll, c, s, delta, f"the WFE eigenproblem at frequency={segments.frequency} Hz",
-        marginal=0.05 if partition_of(segments.model).active else 1e-10)
+    marginal = 0.05 if partition_of(segments.model).active else 1e-10
+    what = f"the WFE eigenproblem at frequency={segments.frequency} Hz"
+    if n_waves is None:
+        s, c, ll = face_blocks(segments)
+        k, lam, phi, qf, qb, norm = _forward_waves(ll, c, s, delta, what, marginal=marginal)
+    else:
+        _check_mirror(segments)
+        k, lam, phi, qf, qb, norm = _from_pairs(*_least_attenuated(segments, n_waves, track),
+                                                delta,
+                                                what, marginal)
     order0 = np.argsort(-k[0].imag, kind="stable")
-    if track:
+    if track and n_waves is not None:
+        order = np.broadcast_to(order0, k.shape)      # each column followed already
+    elif track:
         order = _track(phi, qf, qb, norm, order0)
     else:
         order = np.argsort(-k.imag, axis=1, kind="stable")

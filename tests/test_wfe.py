@@ -8,7 +8,7 @@ import scipy.linalg
 from models import FE_READING, PAPER, RIGID, SMALL, UNIFORM
 from scipy.optimize import linear_sum_assignment
 
-from cochlea import fe, segments, wfe
+from cochlea import BoxModel, fe, safe, segments, wfe
 from cochlea.mesh import Mesh
 
 # Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
@@ -292,3 +292,68 @@ def test_bad_input_names_the_argument(small_segments, small_waves, case):
     call, error, pattern = _bad_calls(small_segments, small_waves)[case]
     with pytest.raises(error, match=pattern):
         call()
+
+
+# ---- the least attenuated waves on fine sections (n_waves) --------------------------------
+def _rel_cols(a, b):
+    return (np.abs(a - b) / np.abs(b)).max(axis=0)
+
+
+def test_n_waves_follows_the_dense_paths_waves(paper_waves):
+    """Arnoldi at the base, then each wave followed by Rayleigh quotient iteration: the same
+    tracked waves as the dense eigenproblem with assignment tracking. Both are eigen-pairs to
+    about 1e-12 (verify); where two waves are close the wavenumbers' condition amplifies that
+    (observed: 1.5e-10 for the slow wave, 4e-13 and below for the others)."""
+    waves = wfe.analyse(paper_waves.segments, n_waves=10)
+    assert waves.k.shape == (512, 10) and waves.phi.shape == (512, 45, 10)
+    err = _rel_cols(waves.k, paper_waves.k[:, :10])
+    assert err[0] < 1e-8 and err[1:].max() < 1e-10, err
+    for n in (0, 200, 511):
+        assert max(wfe.verify(waves, n).values()) < 1e-9
+    # the same eigenvectors up to a complex factor: |phi^H phi_dense| = 1 (unit 2-norms)
+    overlap = np.abs(np.einsum("nkj,nkj->nj", waves.phi.conj(), paper_waves.phi[:, :, :10]))
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("ny_bm, nz", [(4, 4), (8, 8)])
+def test_n_waves_untracked_are_the_least_attenuated_of_all(ny_bm, nz):
+    """Per segment (track=False), the Arnoldi set is the dense path's ten least attenuated,
+    on 8 x 4 and 16 x 8 (six segments along the cochlea, built at their centres). Observed
+    differences: up to 3e-7 relative on 8 x 4 at 1 kHz, where the slow wave lies within
+    1e-4 of another eigenvalue (ill-conditioned pair; both paths' residuals are 1e-12)."""
+    mesh = Mesh(nx=512, ny_bm=ny_bm, ny_rest=ny_bm, nz=nz)
+    seg = segments.segment_stiffness(PAPER, 1000.0, mesh,
+                                     centres=np.linspace(2e-3, 33e-3, 6))
+    dense = wfe.analyse(seg, track=False)
+    fast = wfe.analyse(seg, track=False, n_waves=10)
+    err = _rel_cols(fast.k, dense.k[:, :10])
+    assert err.max() < 1e-6, err
+    for n in range(6):
+        assert max(wfe.verify(fast, n).values()) < 1e-9
+
+
+@pytest.mark.parametrize("x", [5e-3, 10e-3, 18e-3])
+def test_n_waves_slow_wave_on_16x8_converges_to_safe(x):
+    """The 16 x 8 section's slow wave by Arnoldi against the SAFE cross-section eigenproblem
+    on the same section: the discretisation along x only (test_safe's bound at nx = 1024,
+    1.5e-4; the section is the same in both)."""
+    model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)
+    mesh = Mesh(nx=1024, ny_bm=8, ny_rest=8, nz=8)
+    seg = segments.segment_stiffness(model, 1000.0, mesh, centres=[x])
+    k = wfe.analyse(seg, track=False, n_waves=10).k[0]
+    k_safe = safe.wavenumbers(model, 1000.0, x, mesh)
+    assert abs(k[0] / k_safe[0] - 1) < 1.5e-4
+    # and the ten least attenuated SAFE roots are the ten WFE waves, each within its
+    # O((k Delta)^2) discretisation error (|k| Delta < 0.2 here: 1e-2 bounds (k Delta)^2 / 3)
+    err = np.abs(k - k_safe[:10]) / np.abs(k_safe[:10])
+    assert err.max() < 1e-2, err
+
+
+@pytest.mark.parametrize("n_waves, error, pattern", [
+    (0, ValueError, r"n_waves must be an integer in \[1, 4\], got 0"),
+    (5, ValueError, r"n_waves must be an integer in \[1, 4\], got 5"),
+    (2.0, TypeError, r"n_waves must be an integer, got float"),
+])
+def test_n_waves_bad_input(small_segments, n_waves, error, pattern):
+    with pytest.raises(error, match=pattern):
+        wfe.analyse(small_segments, n_waves=n_waves)
