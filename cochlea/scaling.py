@@ -324,6 +324,10 @@ def measure(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = N
         chunk_size = min(sweeps.MAX_CHUNK, max(1, -(-len(freqs) // (4 * counts[-1]))))
     chunk_size = check_integer("chunk_size", chunk_size, 1)
     t_solve = _time_solves(model, freqs[:n_solve], mesh, time.process_time)
+    # the sweep's first Dataset imports xarray (about 0.6 s): once here, untimed, so that it
+    # is not counted in the first worker count's wall time
+    sweeps._dataset([model], True, freqs[:1], mesh, np.zeros((1, 1, mesh.nx), complex),
+                    np.zeros((1, 1), complex))
     wall, startup, task, rss, unique, cores = [], [], [], [], [], []
     for n in counts:
         t0 = time.perf_counter()
