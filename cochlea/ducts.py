@@ -87,7 +87,7 @@ __all__ = ["DuctBasis", "duct_basis", "DuctSegments", "duct_segments", "solve_pr
 _C16 = 16
 _geqrf, _unmqr = scipy.linalg.lapack.get_lapack_funcs(("geqrf", "unmqr"),
                                                       dtype=np.complex128)
-_syrk = scipy.linalg.blas.get_blas_funcs("syrk", dtype=np.complex128)
+_gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
 
 @dataclass(frozen=True)
@@ -266,12 +266,13 @@ def _inverse(sigma, w, m, tolerance):
     """``(diag(sigma) + W M W^T)^-1 = diag(xi) + Q Z Q^T``, low-rank part compressed."""
     xi = 1.0 / sigma
     q = xi[:, None] * w
-    # K = W^T diag(xi) W, complex symmetric: one BLAS syrk on sqrt(xi) W (half a product)
-    k = _syrk(1.0, np.sqrt(xi)[:, None] * w, trans=1)
-    k = np.triu(k) + np.triu(k, 1).T
+    # K = W^T diag(xi) W, complex symmetric: one product (OpenBLAS's zsyrk, half the flops,
+    # takes about four times as long as this zgemm on these shapes)
+    k = w.T @ q
     mk = m @ k
     mk[np.diag_indices_from(mk)] += 1.0
-    z = -scipy.linalg.solve(mk, m, overwrite_a=True, check_finite=False)
+    # LAPACK gesv directly (scipy.linalg.solve adds a condition estimate as costly as it)
+    z = -_gesv(mk, m, overwrite_a=True)[2]
     # Householder QR of q (LAPACK geqrf), its Q kept as reflectors and applied once (unmqr)
     n, width = q.shape
     h, tau, _, info = _geqrf(q, overwrite_a=True)
