@@ -186,11 +186,10 @@ class DuctSegments:
 
     (``bm[n]`` the segments' BM block on the ``2 n_bm`` BM nodes, ``E`` the basis's
     :attr:`DuctBasis.bm_rows`): ``2 n_face + (2 n_bm)^2`` numbers per segment instead of
-    ``(2 n_face)^2``, the form a WFE on fine sections can use too: its half-size wave
-    problem ``(D~_LL + D~_RR) phi = -mu D~_LR phi`` becomes, with ``psi = E phi`` on the BM
-    nodes, the ``n_bm``-size nonlinear eigenproblem
-    ``[I + E diag(1 / (2 ll + mu lr)) E^T (B_LL + B_RR + mu B_LR)] psi = 0`` (each fluid
-    mode's own wave ``mu = -2 ll / lr`` a pole), for the few least attenuated waves. A model
+    ``(2 n_face)^2``, the form the WFE on fine sections uses too
+    (``cochlea.wfe.analyse(..., n_waves=m)``): its half-size wave problem
+    ``(D~_LL + D~_RR) phi = -mu D~_LR phi`` is diagonal plus rank ``n_bm`` in these modes,
+    so that shift-invert Arnoldi costs ``O(n_face n_bm)`` a product. A model
     whose BM couples more than neighbouring faces, or that meshes both chambers, keeps this
     form as long as its fluid is a tensor grid and its coupling acts on the BM nodes only (the
     BM blocks then reach further, or ``E`` gets a block per chamber); one that does not falls

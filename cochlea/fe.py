@@ -9,8 +9,10 @@ block elimination (below), then the plate displacements are recovered (Eq. 24) a
 BM velocity formed (Eq. 22).
 
 The solver is a block-tridiagonal (block Thomas) elimination over the faces, with LAPACK's
-partially pivoted LU (``gesv``) on each ``n_face`` square block: O(nx n_face^3), about
-30 ms for the paper's mesh, against several hundred ms for a general sparse LU of the
+partially pivoted LU (``gesv``) on each ``n_face`` square block, each face's blocks assembled
+as they are needed: O(nx n_face^3), about 65 ms on the paper's mesh with one BLAS thread
+(measured on the book's build machine; one ``gesv`` and one ``zgemm`` of the 45-node face
+per face, near their floor), against about 0.35 s for a general sparse LU (SuperLU) of the
 same matrix. :func:`system_matrix` gives the assembled sparse matrix for checks.
 
 The same elimination can run in the rigid-duct modes of the face (``method="modes"``,
