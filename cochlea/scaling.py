@@ -184,17 +184,20 @@ def _echo(shape) -> np.ndarray:
     return np.zeros(shape, dtype=complex)
 
 
-def _peak_rss() -> tuple[int, float, float, float]:
+def _peak_rss(unique: bool = True) -> tuple[int, float, float, float]:
     """Worker: ``(pid, peak resident memory MiB, unique memory MiB, CPU time s)`` of this
-    process; the unique memory (USS: pages no other process shares) is NaN without psutil."""
+    process; the unique memory (USS: pages no other process shares) is NaN without psutil
+    or with ``unique=False`` (it scans the process's page map: tens of ms)."""
     import resource
 
+    uss = float("nan")
     try:
         import psutil
 
-        uss = psutil.Process().memory_full_info().uss / 2**20
+        if unique:
+            uss = psutil.Process().memory_full_info().uss / 2**20
     except ImportError:  # pragma: no cover - psutil comes with distributed
-        uss = float("nan")
+        pass
     time.sleep(0.05)
     return (os.getpid(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, uss,
             time.process_time())
@@ -225,14 +228,14 @@ def _start(kind: str, n: int):
     return client, close
 
 
-def _usage(ex, kind: str, n: int) -> tuple[float, float, float]:
-    """The workers' largest peak and unique memory (MiB) and their total CPU time so far
-    (s)."""
+def _usage(ex, kind: str, n: int, unique: bool = True) -> tuple[float, float, float]:
+    """The workers' largest peak and unique memory (MiB; the unique NaN for
+    ``unique=False``) and their total CPU time so far (s)."""
     if kind == "dask":
-        per = {r[0]: r[1:] for r in ex.run(_peak_rss).values()}
+        per = {r[0]: r[1:] for r in ex.run(_peak_rss, unique).values()}
     else:
         per = {}
-        for f in [ex.submit(_peak_rss) for _ in range(4 * n)]:
+        for f in [ex.submit(_peak_rss, unique) for _ in range(4 * n)]:
             r = f.result()
             per[r[0]] = r[1:]
     return (max(r[0] for r in per.values()), max(r[1] for r in per.values()),
@@ -334,7 +337,7 @@ def measure(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = N
         ex, close = _start(kind, n)
         try:
             startup.append(time.perf_counter() - t0)
-            cpu0 = _usage(ex, kind, n)[2]          # the workers' start-up CPU, not the sweep's
+            cpu0 = _usage(ex, kind, n, unique=False)[2]   # the start-up CPU, not the sweep's
             t1 = time.perf_counter()
             sweeps.sweep(model, freqs, mesh, executor=ex, chunk_size=chunk_size)
             t_sweep = time.perf_counter() - t1
