@@ -198,7 +198,7 @@ def _peak_rss(unique: bool = True) -> tuple[int, float, float, float]:
             uss = psutil.Process().memory_full_info().uss / 2**20
     except ImportError:  # pragma: no cover - psutil comes with distributed
         pass
-    time.sleep(0.05)
+    time.sleep(0.02)         # long against a dispatch (< 1 ms): the next task finds another worker
     return (os.getpid(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, uss,
             time.process_time())
 
@@ -235,7 +235,7 @@ def _usage(ex, kind: str, n: int, unique: bool = True) -> tuple[float, float, fl
         per = {r[0]: r[1:] for r in ex.run(_peak_rss, unique).values()}
     else:
         per = {}
-        for f in [ex.submit(_peak_rss, unique) for _ in range(4 * n)]:
+        for f in [ex.submit(_peak_rss, unique) for _ in range(2 * n)]:
             r = f.result()
             per[r[0]] = r[1:]
     return (max(r[0] for r in per.values()), max(r[1] for r in per.values()),
