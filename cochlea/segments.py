@@ -125,7 +125,8 @@ def plate_modes(model: BoxModel, mesh: Mesh):
     """In-vacuo modes of one BM slice for unit bending stiffness and unit mass per area.
 
     Returns ``(slice, eigenvalues, modes)`` with ``K phi = kappa M phi``, ``phi^T M phi = 1``,
-    ascending ``kappa`` (1/m⁴ for ``D = 1`` N m, ``m = 1`` kg/m²).
+    ascending ``kappa`` (1/m⁴ for ``D = 1`` N m, ``m = 1`` kg/m²). Computed once per slice
+    geometry (segment length, BM width, ``ny_bm``) and shared: the arrays are read-only.
 
     Examples
     --------

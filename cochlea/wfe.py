@@ -495,7 +495,10 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
         ``nu = lambda + 1/lambda - 2``), of which the ``m`` of smallest ``|Im k|`` are kept,
         per segment: a wave of small ``|Im k|`` but a wavenumber longer than all candidates'
         would be missed (none is on the book's sections; tested against the dense path).
-        Tracking (``track``) then follows the ``m`` columns.
+        With ``track`` (default) the ``m`` waves are those least attenuated in the first
+        segment, each followed to the next segment by Rayleigh quotient iteration from its
+        eigen-pair there (so the segments should be neighbours, as the mesh's own are);
+        without, each segment's own ``m`` least attenuated, ordered by ``Im k``.
 
     Returns
     -------
