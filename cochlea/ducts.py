@@ -85,8 +85,7 @@ __all__ = ["DuctBasis", "duct_basis", "DuctSegments", "duct_segments", "solve_pr
 
 #: Bytes of one complex double.
 _C16 = 16
-_geqrf, _unmqr = scipy.linalg.lapack.get_lapack_funcs(("geqrf", "unmqr"),
-                                                      dtype=np.complex128)
+_geqrt, _gemqrt = scipy.linalg.lapack.zgeqrt, scipy.linalg.lapack.zgemqrt
 _gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
 
@@ -272,10 +271,13 @@ def _inverse(sigma, w, m, tolerance):
     mk[np.diag_indices_from(mk)] += 1.0
     # LAPACK gesv directly (scipy.linalg.solve adds a condition estimate as costly as it)
     z = -_gesv(mk, m, overwrite_a=True)[2]
-    # Householder QR of q (LAPACK geqrf), its Q kept as reflectors and applied once (unmqr)
+    # Householder QR of q in compact-WY blocks (LAPACK geqrt, 32 reflectors a block), its Q
+    # kept as reflectors and applied once (gemqrt): a third faster than geqrf and unmqr on
+    # the 64 x 32 section's factors, the same on smaller ones
     n, width = q.shape
-    h, tau, _, info = _geqrf(q, overwrite_a=True)
-    r = np.triu(h[:min(n, width)])
+    nr = min(n, width)                               # reflectors
+    h, t, info = _geqrt(min(32, nr), np.asfortranarray(q), overwrite_a=True)
+    r = np.triu(h[:nr])
     core = r @ z @ r.T
     # rank-revealing QR (column pivoting, LAPACK geqp3) of the core: |R_jj| decrease and
     # bound its singular values; a fifth of an SVD's work, the same ranks
@@ -286,7 +288,7 @@ def _inverse(sigma, w, m, tolerance):
     c = np.zeros((n, keep), dtype=complex, order="F")
     c[:len(uk)] = uk
     if keep:
-        c = _unmqr("L", "N", h[:, :len(tau)], tau, c, max(1, keep * 64), overwrite_c=True)[0]
+        c = _gemqrt(h[:, :nr], t, c, side="L", trans="N", overwrite_c=True)[0]
     return xi, c, uk.conj().T @ core @ uk.conj()
 
 
