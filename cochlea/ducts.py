@@ -86,6 +86,7 @@ __all__ = ["DuctBasis", "duct_basis", "DuctSegments", "duct_segments", "solve_pr
 #: Bytes of one complex double.
 _C16 = 16
 _geqrt, _gemqrt = scipy.linalg.lapack.zgeqrt, scipy.linalg.lapack.zgemqrt
+_geqp3, _ungqr = scipy.linalg.lapack.zgeqp3, scipy.linalg.lapack.zungqr
 _gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
 
@@ -279,12 +280,15 @@ def _inverse(sigma, w, m, tolerance):
     h, t, info = _geqrt(min(32, nr), np.asfortranarray(q), overwrite_a=True)
     r = np.triu(h[:nr])
     core = r @ z @ r.T
-    # rank-revealing QR (column pivoting, LAPACK geqp3) of the core: |R_jj| decrease and
-    # bound its singular values; a fifth of an SVD's work, the same ranks
-    uc, rc, _ = scipy.linalg.qr(core, pivoting=True, check_finite=False)
-    d = np.abs(np.diag(rc))
+    # rank-revealing QR (column pivoting, LAPACK geqp3, blocked) of the core: |R_jj| decrease
+    # and bound its singular values; a fifth of an SVD's work, the same ranks. Only the
+    # first `keep` columns of its Q are formed (ungqr on the first `keep` reflectors)
+    nc = len(core)
+    qc, _, tau, _, _ = _geqp3(core, lwork=64 * (nc + 1))
+    d = np.abs(np.diag(qc))
     keep = int(np.count_nonzero(d > tolerance * max(np.abs(xi).max(), d[0])))
-    uk = uc[:, :keep]
+    uk = _ungqr(qc[:, :keep], tau[:keep], lwork=max(1, 64 * keep))[0] if keep else \
+        np.zeros((nc, 0), dtype=complex)
     c = np.zeros((n, keep), dtype=complex, order="F")
     c[:len(uk)] = uk
     if keep:
