@@ -239,7 +239,10 @@ def _solve_blocks(seg: Segments) -> np.ndarray:
     mesh = seg.mesh
     nf, nx, nb = mesh.n_face, mesh.nx, mesh.ny_bm + 1
     f = seg.fluid.astype(complex)
-    sub = np.ix_(mesh.bm_face_nodes, mesh.bm_face_nodes)
+    # the BM nodes are every (nz + 1)-th node of a face from 0: a strided view, not a gather
+    step = mesh.nz + 1
+    nodes = slice(0, (nb - 1) * step + 1, step)
+    sub = (nodes, nodes)
     inner, up = f[:nf, :nf] + f[nf:, nf:], f[:nf, nf:]
     bm = seg.bm
     g = np.empty((nx - 1, nf, nf), dtype=complex)
