@@ -85,9 +85,9 @@ __all__ = ["DuctBasis", "duct_basis", "DuctSegments", "duct_segments", "solve_pr
 
 #: Bytes of one complex double.
 _C16 = 16
-_geqrf, _unmqr = scipy.linalg.lapack.get_lapack_funcs(("geqrf", "unmqr"),
-                                                      dtype=np.complex128)
-_syrk = scipy.linalg.blas.get_blas_funcs("syrk", dtype=np.complex128)
+_geqrt, _gemqrt = scipy.linalg.lapack.zgeqrt, scipy.linalg.lapack.zgemqrt
+_geqp3, _ungqr = scipy.linalg.lapack.zgeqp3, scipy.linalg.lapack.zungqr
+_gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
 
 @dataclass(frozen=True)
@@ -186,11 +186,10 @@ class DuctSegments:
 
     (``bm[n]`` the segments' BM block on the ``2 n_bm`` BM nodes, ``E`` the basis's
     :attr:`DuctBasis.bm_rows`): ``2 n_face + (2 n_bm)^2`` numbers per segment instead of
-    ``(2 n_face)^2``, the form a WFE on fine sections can use too: its half-size wave
-    problem ``(D~_LL + D~_RR) phi = -mu D~_LR phi`` becomes, with ``psi = E phi`` on the BM
-    nodes, the ``n_bm``-size nonlinear eigenproblem
-    ``[I + E diag(1 / (2 ll + mu lr)) E^T (B_LL + B_RR + mu B_LR)] psi = 0`` (each fluid
-    mode's own wave ``mu = -2 ll / lr`` a pole), for the few least attenuated waves. A model
+    ``(2 n_face)^2``, the form the WFE on fine sections uses too
+    (``cochlea.wfe.analyse(..., n_waves=m)``): its half-size wave problem
+    ``(D~_LL + D~_RR) phi = -mu D~_LR phi`` is diagonal plus rank ``n_bm`` in these modes,
+    so that shift-invert Arnoldi costs ``O(n_face n_bm)`` a product. A model
     whose BM couples more than neighbouring faces, or that meshes both chambers, keeps this
     form as long as its fluid is a tensor grid and its coupling acts on the BM nodes only (the
     BM blocks then reach further, or ``E`` gets a block per chamber); one that does not falls
@@ -266,27 +265,34 @@ def _inverse(sigma, w, m, tolerance):
     """``(diag(sigma) + W M W^T)^-1 = diag(xi) + Q Z Q^T``, low-rank part compressed."""
     xi = 1.0 / sigma
     q = xi[:, None] * w
-    # K = W^T diag(xi) W, complex symmetric: one BLAS syrk on sqrt(xi) W (half a product)
-    k = _syrk(1.0, np.sqrt(xi)[:, None] * w, trans=1)
-    k = np.triu(k) + np.triu(k, 1).T
+    # K = W^T diag(xi) W, complex symmetric: one product (OpenBLAS's zsyrk, half the flops,
+    # takes about four times as long as this zgemm on these shapes)
+    k = w.T @ q
     mk = m @ k
     mk[np.diag_indices_from(mk)] += 1.0
-    z = -scipy.linalg.solve(mk, m, overwrite_a=True, check_finite=False)
-    # Householder QR of q (LAPACK geqrf), its Q kept as reflectors and applied once (unmqr)
+    # LAPACK gesv directly (scipy.linalg.solve adds a condition estimate as costly as it)
+    z = -_gesv(mk, m, overwrite_a=True)[2]
+    # Householder QR of q in compact-WY blocks (LAPACK geqrt, 32 reflectors a block), its Q
+    # kept as reflectors and applied once (gemqrt): a third faster than geqrf and unmqr on
+    # the 64 x 32 section's factors, the same on smaller ones
     n, width = q.shape
-    h, tau, _, info = _geqrf(q, overwrite_a=True)
-    r = np.triu(h[:min(n, width)])
+    nr = min(n, width)                               # reflectors
+    h, t, info = _geqrt(min(32, nr), np.asfortranarray(q), overwrite_a=True)
+    r = np.triu(h[:nr])
     core = r @ z @ r.T
-    # rank-revealing QR (column pivoting, LAPACK geqp3) of the core: |R_jj| decrease and
-    # bound its singular values; a fifth of an SVD's work, the same ranks
-    uc, rc, _ = scipy.linalg.qr(core, pivoting=True, check_finite=False)
-    d = np.abs(np.diag(rc))
+    # rank-revealing QR (column pivoting, LAPACK geqp3, blocked) of the core: |R_jj| decrease
+    # and bound its singular values; a fifth of an SVD's work, the same ranks. Only the
+    # first `keep` columns of its Q are formed (ungqr on the first `keep` reflectors)
+    nc = len(core)
+    qc, _, tau, _, _ = _geqp3(core, lwork=64 * (nc + 1))
+    d = np.abs(np.diag(qc))
     keep = int(np.count_nonzero(d > tolerance * max(np.abs(xi).max(), d[0])))
-    uk = uc[:, :keep]
+    uk = _ungqr(qc[:, :keep], tau[:keep], lwork=max(1, 64 * keep))[0] if keep else \
+        np.zeros((nc, 0), dtype=complex)
     c = np.zeros((n, keep), dtype=complex, order="F")
     c[:len(uk)] = uk
     if keep:
-        c = _unmqr("L", "N", h[:, :len(tau)], tau, c, max(1, keep * 64), overwrite_c=True)[0]
+        c = _gemqrt(h[:, :nr], t, c, side="L", trans="N", overwrite_c=True)[0]
     return xi, c, uk.conj().T @ core @ uk.conj()
 
 
