@@ -54,7 +54,7 @@ from .study import Study
 
 __all__ = ["Sentence", "Claim", "Outcome", "Outcomes", "ReproductionDrift", "ClaimError",
            "SENTENCES", "CRITERIA", "CLAIMS", "interval", "claim", "check", "check_all",
-           "show", "counts", "STATUSES", "PREDICTION_STATUSES", "OUTLOOK_FREQUENCIES",
+           "show", "counts", "reading_only", "STATUSES", "PREDICTION_STATUSES", "OUTLOOK_FREQUENCIES",
            "OUTLOOK_RATIOS"]
 
 MM = 1e-3
@@ -1157,6 +1157,23 @@ def check_all(study: Study, keys=None) -> Outcomes:
 def show(study: Study, *keys: str) -> Outcomes:
     """:func:`check` the claims ``keys``; in a notebook the result shows as a table."""
     return check_all(study, list(keys))
+
+
+def reading_only(outcomes) -> list[Outcome]:
+    """The "reading" outcomes that hold *only* under another reading.
+
+    A "reading" outcome whose literal twin (the claim of the same sentence and meaning with
+    Table 1 read literally) is also among ``outcomes`` and reproduced holds under both
+    readings; every other "reading" outcome holds only under its own.
+    """
+    twins = {(o.claim.sentence.key, o.claim.meaning): o for o in outcomes
+             if o.claim.reading.literal}
+
+    def literal_holds(o):
+        twin = twins.get((o.claim.sentence.key, o.claim.meaning))
+        return twin is not None and twin.status == "reproduced"
+
+    return [o for o in outcomes if o.status == "reading" and not literal_holds(o)]
 
 
 def counts(outcomes) -> dict[str, int]:

@@ -233,3 +233,19 @@ def test_outlook_identification_is_the_good_agreement_criterion():
 
     lo, hi = claims.CRITERIA["good agreement"][0]
     assert outlook.IDENTIFIED == pytest.approx(hi - 1) == pytest.approx(1 - lo)
+
+
+def test_reading_only_leaves_out_claims_whose_literal_twin_holds(monkeypatch, study):
+    literal = _fake(lambda s, r: 4.1)
+    other = _fake(lambda s, r: s.model(r).effective_height / 1e-3, key="fake@figures",
+                  reading=FIGURES, expected="reading")
+    monkeypatch.setitem(claims.CLAIMS, "fake", literal)
+    monkeypatch.setitem(claims.CLAIMS, "fake@figures", other)
+    both = claims.check_all(study, ["fake", "fake@figures"])
+    assert [o.status for o in both] == ["reproduced", "reading"]
+    assert claims.reading_only(both) == []                  # the literal twin holds too
+    alone = claims.check_all(study, ["fake@figures"])
+    assert [o.claim.key for o in claims.reading_only(alone)] == ["fake@figures"]
+    monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 5.0,
+                                                     expected="not reproduced"))
+    assert len(claims.reading_only(claims.check_all(study, ["fake", "fake@figures"]))) == 1
