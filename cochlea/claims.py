@@ -54,8 +54,8 @@ from .study import Study
 
 __all__ = ["Sentence", "Claim", "Outcome", "Outcomes", "ReproductionDrift", "ClaimError",
            "SENTENCES", "CRITERIA", "CLAIMS", "interval", "claim", "check", "check_all",
-           "show", "counts", "reading_only", "STATUSES", "PREDICTION_STATUSES", "OUTLOOK_FREQUENCIES",
-           "OUTLOOK_RATIOS"]
+           "show", "counts", "reading_only", "STATUSES", "PREDICTION_STATUSES",
+           "OUTLOOK_FREQUENCIES", "OUTLOOK_RATIOS"]
 
 MM = 1e-3
 STATUSES = ("reproduced", "reading", "not reproduced", "prediction holds", "prediction fails")
