@@ -37,6 +37,16 @@ computed, without a dense eigenproblem of the face: in the face's rigid-duct mod
 half-size pencil is diagonal plus rank ``n_bm``, so ARPACK's shift-invert Arnoldi finds them
 in the first segment at ``O(n_face n_bm)`` a product, and each is followed along x by
 Rayleigh quotient iteration from its eigen-pair in the segment before.
+
+All the waves (the default) are found the same way, by continuation
+(``method="continuation"``, the default from 8 segments on): ``zgeev`` on the first segment
+of each run of 64, then Rayleigh quotient iteration on all 45 pairs at once from each segment
+to the next, the runs side by side, in the duct modes, where each step costs
+``O(n_face^2 n_bm)`` instead of ``zgeev``'s ``O(n_face^3)``. A segment whose pairs are not
+its complete set to round-off (a residual, or two pairs not ``D~_LR``-orthogonal, as distinct
+eigen-pairs of a complex symmetric pencil are) is solved by ``zgeev`` instead; so both
+methods give the same eigen-pairs (tested to 1e-10 and better), and ``method="dense"``
+(``zgeev`` on every segment) stays as the reference.
 """
 
 from __future__ import annotations
@@ -346,6 +356,198 @@ def _check_mirror(seg: Segments) -> None:
         raise ValueError(f"segments are not mirror-symmetric (relative asymmetry {asym:.2e})")
 
 
+def _duct_pencil(seg: Segments):
+    """The half-size pencil ``2 s phi = -nu c phi`` of every segment in the face's
+    rigid-duct modes (:mod:`cochlea.ducts`): ``(ds, d, lr, e, et)`` with the fluid's
+    ``2 s = diag(d)``, ``d = Delta (kappa^2 - k0^2)`` formed directly (``2 (ll + lr)`` would
+    cancel for long waves), its ``c = diag(lr)``, and the BM rows ``E`` (``et = E^T``); each
+    segment adds ``E^T g E`` to ``2 s`` and ``E^T c_n E`` to ``c`` (:func:`_bm_parts`)."""
+    from .ducts import duct_segments
+
+    ds = duct_segments(seg)
+    e = ds.basis.bm_rows
+    k0sq = (seg.omega / seg.model.sound_speed) ** 2
+    d = (seg.mesh.spacing(seg.model) * (ds.basis.eigenvalues - k0sq)).astype(complex)
+    return ds, d, ds.lr, e, np.ascontiguousarray(e.T)
+
+
+def _bm_parts(seg: Segments, n: int):
+    """Segment ``n``'s BM parts ``(g, c)`` of the duct-mode pencil (``n_bm x n_bm``)."""
+    nb = len(seg.bm_index) // 2
+    c = seg.bm[n, :nb, nb:]
+    return 2 * (seg.bm[n, :nb, :nb] + c), c
+
+
+def _to_nodes(seg: Segments, ds, nu, phi):
+    """Eigen-pairs in duct modes ``phi (nx, n_face, m)`` to the nodal ``phi`` (unit 2-norm,
+    the largest component real and positive, as ``zgeev`` returns them), ``D~_LL phi`` and
+    ``D~_LR phi``, as :func:`_from_pairs` takes them with ``nu``."""
+    basis = ds.basis
+    nb = len(seg.bm_index) // 2
+    n_seg, _, m = phi.shape
+    e = basis.bm_rows
+    et = np.ascontiguousarray(e.T)
+    ny, nz = len(basis.y_eigenvalues), len(basis.z_eigenvalues)
+
+    def nodal(a, fy, fz):                  # (fy (x) fz) a, as two batched products
+        a = (fz @ a.reshape(n_seg, ny, nz, m)).reshape(n_seg, ny, nz * m)
+        return (fy @ a).reshape(n_seg, ny * nz, m)
+
+    # zgeev's normalisation of the nodal vectors (unit 2-norm, the largest component real
+    # and positive), so that the waves' phases along x are as smooth as the dense path's
+    p = nodal(phi, basis.y_modes, basis.z_modes)
+    top = np.take_along_axis(p, np.argmax(np.abs(p), axis=1)[:, None, :], axis=1)
+    phi = phi * (top.conj() / np.abs(top) / np.linalg.norm(p, axis=1, keepdims=True))
+    bll, blr = seg.bm[:, :nb, :nb], seg.bm[:, :nb, nb:]
+    ep_phi = e @ phi
+    ll_phi = ds.ll[:, None] * phi + et @ (bll @ ep_phi)
+    c_phi = ds.lr[:, None] * phi + et @ (blr @ ep_phi)
+    iy, iz = np.linalg.inv(basis.y_modes).T, np.linalg.inv(basis.z_modes).T
+    return (nu, nodal(phi, basis.y_modes, basis.z_modes), nodal(ll_phi, iy, iz),
+            nodal(c_phi, iy, iz))
+
+
+#: ``method="auto"`` follows the waves by continuation from this many segments on.
+_CONTINUE_FROM = 8
+
+#: Continuation's acceptance of a segment's eigen-pairs: the largest relative residual
+#: ``|(2 s + nu c) x| / (|2 s| + |nu| |c|)`` (``|.|`` the largest entry) and the largest
+#: normalised ``|x_i^T c x_j|`` (``i != j``) of the computed eigenvectors.
+_RESIDUAL, _BIORTHOGONAL = 1e-13, 1e-6
+#: ... and the largest relative change of a converged pair's quotient in its last step.
+_STILL = 1e-13
+#: Rayleigh quotient steps a segment before a pair that has not converged sends it to zgeev.
+_STEPS = 6
+
+
+def _dense_duct(d, lr, e, et, g, c):
+    """All eigen-pairs of one segment's duct-mode pencil, by LAPACK ``zgeev``."""
+    s2 = np.diag(d) + et @ g @ e
+    cm = np.diag(lr.astype(complex)) + et @ c @ e
+    nu, x = np.linalg.eig(-np.linalg.solve(cm, s2))
+    return nu, x / np.linalg.norm(x, axis=0)
+
+
+def _continue_pairs(d, lr, e, eo, g, c, nu, x):
+    """Rayleigh quotient iteration on every eigen-pair of a batch of segments at once.
+
+    ``g, c (B, n_bm, n_bm)``: the BM parts of ``B`` segments (:func:`_bm_parts`); ``nu
+    (B, m)``, ``x (B, m, n_face)``: the starting pairs (rows, duct modes), the pairs of each
+    segment's neighbour. Each step solves ``(2 s + nu_j c) y_j = c x_j`` by the Woodbury
+    identity on ``diag(d + nu_j lr) + E^T (g + nu_j c) E`` (``eo``: the products
+    ``E_i E_k`` of ``E``'s rows, so that every ``E diag(.) E^T`` is one product) and takes
+    the quotient ``nu_j = -y_j^T 2 s y_j / y_j^T c y_j`` (the pencil is complex symmetric:
+    cubic convergence); a pair stops when its residual is within :data:`_RESIDUAL`.
+    Returns ``nu``, ``x`` (unit rows) and, per segment, whether its pairs are the complete
+    set: all converged within :data:`_STEPS` steps and ``c``-orthogonal to
+    :data:`_BIORTHOGONAL` (two pairs converged to one, or a pair near an exceptional point,
+    are not)."""
+    n_b, m, nf = x.shape
+    nb = len(e)
+    scale_s = np.abs(d).max() + np.abs(g).max(axis=(1, 2))
+    scale_c = np.abs(lr).max() + np.abs(c).max(axis=(1, 2))
+    seg = np.repeat(np.arange(n_b), m)                   # the segment of each pair
+    x = x.reshape(n_b * m, nf).copy()
+    nu = nu.reshape(n_b * m).copy()
+    cx = np.empty_like(x)
+
+    def quotient(y, gs, cs, s):
+        ey = y @ e.T
+        sy = d * y + np.einsum("aij,aj->ai", gs, ey) @ e
+        cy = lr * y + np.einsum("aij,aj->ai", cs, ey) @ e
+        q = -np.sum(y * sy, axis=1) / np.sum(y * cy, axis=1)
+        res = np.linalg.norm(sy + q[:, None] * cy, axis=1) / (scale_s[s] + np.abs(q) * scale_c[s])
+        return q, res, cy
+
+    q, _, cx[:] = quotient(x, g[seg], c[seg], seg)
+    nu = q                                                   # the first shifts
+    active = np.arange(n_b * m)
+    eye = np.eye(nb)
+    ok = True
+    for _ in range(_STEPS):
+        if not active.size:
+            break
+        s = seg[active]
+        gs, cs, na = g[s], c[s], nu[active]
+        dv = 1 / (d + na[:, None] * lr)
+        t = dv * cx[active]
+        f = (dv @ eo.T).reshape(len(active), nb, nb)       # E diag(dv_j) E^T
+        h = gs + na[:, None, None] * cs
+        try:
+            z = np.linalg.solve(eye + h @ f, h @ (t @ e.T)[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:
+            ok = False
+            break
+        y = t - dv * (z @ e)
+        y /= np.linalg.norm(y, axis=1, keepdims=True)
+        q, res, cy = quotient(y, gs, cs, s)
+        x[active], nu[active], cx[active] = y, q, cy
+        # converged: a backward-stable pair, whose quotient no longer moves (so that a
+        # small nu, a long wave, is accurate relative to itself, not only to |2 s|)
+        active = active[~((res <= _RESIDUAL) & (np.abs(q - na) <= _STILL * np.abs(q)))]
+    accepted = np.full(n_b, ok)
+    accepted[seg[active]] = False
+    x, nu, cx = x.reshape(n_b, m, nf), nu.reshape(n_b, m), cx.reshape(n_b, m, nf)
+    accepted &= np.all(np.isfinite(nu), axis=1) & np.all(np.isfinite(x), axis=(1, 2))
+    gram = x @ np.swapaxes(cx, 1, 2)
+    diag = np.sqrt(np.abs(np.diagonal(gram, axis1=1, axis2=2)))
+    off = np.abs(gram) / (diag[:, :, None] * diag[:, None, :])
+    off[:, np.arange(m), np.arange(m)] = 0.0
+    accepted &= ~(off.max(axis=(1, 2)) > _BIORTHOGONAL)
+    return nu, x, accepted
+
+
+#: Segments a run of continuation covers (from one zgeev at its start); runs go side by side.
+_RUN = 64
+
+
+def _all_by_continuation(seg: Segments):
+    """All ``n_face`` eigen-pairs of every segment's half-size pencil, by continuation.
+
+    The pencil of :func:`_solve_pairs`, ``2 s phi = -nu c phi``, is diagonal plus rank
+    ``n_bm`` in the face's rigid-duct modes (:func:`_duct_pencil`), and it changes little
+    from one segment to the next. The segments are split into runs of :data:`_RUN`; the first
+    segment of each run is solved by LAPACK ``zgeev``, and each next segment of all runs at
+    once by Rayleigh quotient iteration on all its pairs, started from the segment before
+    (:func:`_continue_pairs`, ``O(n_face^2 n_bm)`` a step instead of ``zgeev``'s
+    ``O(n_face^3)``). A segment whose pairs fail its tests (not converged, two pairs on one,
+    an exceptional point) is solved by ``zgeev`` instead, so that every segment gets the
+    complete set of eigen-pairs to round-off, as the dense path does.
+    Returns ``nu (nx, n_face)``, the nodal ``phi``, ``D~_LL phi``, ``D~_LR phi``
+    (:func:`_to_nodes`) and the number of segments solved by ``zgeev``.
+    """
+    ds, d, lr, e, et = _duct_pencil(seg)
+    nf, nb = len(d), len(e)
+    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, nf)
+    half = len(seg.bm_index) // 2
+    c_all = seg.bm[:, :half, half:]
+    g_all = 2 * (seg.bm[:, :half, :half] + c_all)
+    nu = np.empty((seg.n, nf), dtype=complex)
+    rows = np.empty((seg.n, nf, nf), dtype=complex)    # eigenvectors as rows
+    starts = np.arange(0, seg.n, _RUN)
+    for n in starts:
+        nu[n], x = _dense_duct(d, lr, e, et, g_all[n], c_all[n])
+        rows[n] = x.T
+    dense = len(starts)
+    # zgeev's pairs are backward stable, a long wave's small nu only to |2 s|: refined
+    a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[starts], c_all[starts],
+                                     nu[starts], rows[starts])
+    nu[starts[accepted]], rows[starts[accepted]] = a[accepted], x[accepted]
+    for step in range(1, _RUN):
+        now = starts + step
+        now = now[now < seg.n]
+        if not now.size:
+            break
+        a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[now], c_all[now],
+                                         nu[now - 1], rows[now - 1])
+        for i in np.flatnonzero(~accepted):
+            a[i], xi = _dense_duct(d, lr, e, et, g_all[now[i]], c_all[now[i]])
+            x[i] = xi.T
+            dense += 1
+        nu[now], rows[now] = a, x
+    return (*_to_nodes(seg, ds, nu, np.swapaxes(rows, 1, 2)), dense)
+
+
 def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
     """Eigen-pairs of ``n_waves`` least attenuated waves of every segment, by Arnoldi.
 
@@ -368,16 +570,10 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
     """
     from scipy.sparse.linalg import LinearOperator, eigs
 
-    from .ducts import duct_segments
-
-    ds = duct_segments(seg)
-    basis, mesh = ds.basis, seg.mesh
-    nf, nb, n_seg = mesh.n_face, mesh.ny_bm + 1, seg.n
-    e = basis.bm_rows
-    et = np.ascontiguousarray(e.T)
+    ds, d, lr, e, et = _duct_pencil(seg)
+    mesh = seg.mesh
+    nf, n_seg = mesh.n_face, seg.n
     delta = mesh.spacing(seg.model)
-    d = (2 * (ds.ll + ds.lr)).astype(complex)      # the fluid's 2 s: Delta (kappa^2 - k0^2)
-    lr = ds.lr
     n_cand = min(nf - 2, 2 * n_waves + 4)
     ncv = min(nf, max(2 * n_cand + 1, 20))
     nu = np.empty((n_seg, n_waves), dtype=complex)
@@ -386,9 +582,9 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
     dinv = 1 / d
     p_fac = dinv[:, None] * et
     ep = e @ p_fac
+    nb = len(e)
     for n in range(n_seg):
-        c = seg.bm[n, :nb, nb:]
-        g = 2 * (seg.bm[n, :nb, :nb] + c)
+        g, c = _bm_parts(seg, n)
         if follow and n > 0:
             nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, nu[n - 1], phi[n - 1])
             continue
@@ -406,23 +602,7 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
         # Ritz pairs to about 1e-9; a Rayleigh quotient step or two makes them round-off
         nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, mu[keep], vec[:, keep])
         v0 = vec[:, keep].sum(axis=1)
-    # to the nodes: p = Phi a, and fluxes q = Phi^-T (Phi^T D~ Phi) a
-    ny, nz = len(basis.y_eigenvalues), len(basis.z_eigenvalues)
-
-    def nodal(a, fy, fz):
-        a = a.reshape(n_seg, ny, nz, n_waves)
-        a = np.einsum("lk,njkm->njlm", fz, a, optimize=True)
-        return np.einsum("ij,njlm->nilm", fy, a, optimize=True).reshape(n_seg, nf, n_waves)
-
-    scale = np.linalg.norm(nodal(phi, basis.y_modes, basis.z_modes), axis=1, keepdims=True)
-    phi = phi / scale
-    bll, blr = seg.bm[:, :nb, :nb], seg.bm[:, :nb, nb:]
-    ep_phi = e @ phi
-    ll_phi = ds.ll[:, None] * phi + et @ (bll @ ep_phi)
-    c_phi = lr[:, None] * phi + et @ (blr @ ep_phi)
-    iy, iz = np.linalg.inv(basis.y_modes).T, np.linalg.inv(basis.z_modes).T
-    return (nu, nodal(phi, basis.y_modes, basis.z_modes), nodal(ll_phi, iy, iz),
-            nodal(c_phi, iy, iz))
+    return _to_nodes(seg, ds, nu, phi)
 
 
 def _rayleigh(d, lr, e, et, g, c, nu, phi, steps: int = 8):
@@ -476,7 +656,7 @@ def _track(phi, qf, qb, norm, order0, phi_b=None):
 
 def analyse(model: BoxModel | Segments, frequency: float | None = None,
             mesh: Mesh | None = None, *, track: bool = True,
-            n_waves: int | None = None) -> Waves:
+            n_waves: int | None = None, method: str = "auto") -> Waves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
     Call it as ``analyse(seg)`` with the :class:`~cochlea.segments.Segments` that
@@ -508,6 +688,14 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
         segment, each followed to the next segment by Rayleigh quotient iteration from its
         eigen-pair there (so the segments should be neighbours, as the mesh's own are);
         without, each segment's own ``m`` least attenuated, ordered by ``Im k``.
+    method : str
+        How all the waves (``n_waves=None``) are computed: ``"dense"``, LAPACK ``zgeev`` on
+        every segment; ``"continuation"``, ``zgeev`` on the first segment and Rayleigh
+        quotient iteration on all pairs at once from each segment to the next, in duct modes
+        (``O(n_face^2 n_bm)`` a step), with ``zgeev`` wherever the pairs found are not the
+        complete set to round-off (residuals, ``c``-orthogonality); both give every segment's
+        complete set of eigen-pairs. ``"auto"`` (default): continuation from 8 segments on.
+        With ``n_waves`` only ``"auto"``.
 
     Returns
     -------
@@ -539,15 +727,25 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     segments = resolve(model, frequency, mesh, "wfe.analyse")
     if n_waves is not None:
         n_waves = check_integer("n_waves", n_waves, 1, segments.mesh.n_face - 2)
+    if method not in ("auto", "dense", "continuation"):
+        raise ValueError(f"method must be 'auto', 'dense' or 'continuation', got {method!r}")
+    if n_waves is not None and method != "auto":
+        raise ValueError(f"method={method!r} is for all the waves: with n_waves only 'auto'")
+    if method == "auto":
+        method = "continuation" if segments.n >= _CONTINUE_FROM else "dense"
     delta = segments.mesh.spacing(segments.model)
     # |lambda| = 1 to round-off (a lossless propagating pair): forward = positive power flow;
     # with an active partition also every pair within 5 % of |lambda| = 1 (a forward wave may
     # grow; the evanescent fluid modes, which carry little power, lie further from it)
     marginal = 0.05 if partition_of(segments.model).active else 1e-10
     what = f"the WFE eigenproblem at frequency={segments.frequency} Hz"
-    if n_waves is None:
+    if n_waves is None and method == "dense":
         s, c, ll = face_blocks(segments)
         k, lam, phi, qf, qb, norm = _forward_waves(ll, c, s, delta, what, marginal=marginal)
+    elif n_waves is None:
+        _check_mirror(segments)
+        k, lam, phi, qf, qb, norm = _from_pairs(*_all_by_continuation(segments)[:4], delta,
+                                                what, marginal)
     else:
         _check_mirror(segments)
         k, lam, phi, qf, qb, norm = _from_pairs(*_least_attenuated(segments, n_waves, track),

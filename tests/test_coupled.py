@@ -93,7 +93,7 @@ GRID = Mesh()
 def today():
     seg = sg.segment_stiffness(MODEL, 1000.0, GRID)
     res = fe.solve(seg, method="blocks")
-    waves = wfe.analyse(seg)
+    waves = wfe.analyse(seg, method="dense")        # zgeev on every segment, as coupled's
     return seg, res, waves, decomposition.decompose(res, waves)
 
 

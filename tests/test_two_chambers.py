@@ -67,7 +67,8 @@ def test_waves_are_the_mirrored_and_the_rigid_duct_waves(mid_waves):
     set, the mirrored model's and the rigid duct's closed-form ones (matched by assignment:
     some pairs are degenerate, a duct mode with no pressure on the BM being both)."""
     full, _ = mid_waves
-    mirror = wfe.analyse(segments.segment_stiffness(chambers.mirrored(EQUAL), 1000.0, MID))
+    mirror = wfe.analyse(segments.segment_stiffness(chambers.mirrored(EQUAL), 1000.0, MID),
+                         method="dense")                 # zgeev on every segment, as split's
     rigid = chambers.rigid_duct_wavenumbers(EQUAL, 1000.0, MID)
     worst = 0.0
     for n in range(0, MID.nx, 15):
@@ -84,7 +85,8 @@ def test_waves_are_the_mirrored_and_the_rigid_duct_waves(mid_waves):
 
 def test_slow_wave_is_antisymmetric_and_the_mirrored_slow_wave(mid_waves):
     full, split = mid_waves
-    mirror = wfe.analyse(segments.segment_stiffness(chambers.mirrored(EQUAL), 1000.0, MID))
+    mirror = wfe.analyse(segments.segment_stiffness(chambers.mirrored(EQUAL), 1000.0, MID),
+                         method="dense")                 # zgeev on every segment, as split's
     assert _rel(full.k[:, 0], mirror.k[:, 0]) < 1e-10          # round-off
     assert np.abs(split.k[:, 0] - mirror.k[:, 0]).max() == 0    # the same matrices
     assert np.abs(full.antisymmetry()[:, 0] - 1).max() < 1e-10

@@ -357,3 +357,89 @@ def test_n_waves_slow_wave_on_16x8_converges_to_safe(x):
 def test_n_waves_bad_input(small_segments, n_waves, error, pattern):
     with pytest.raises(error, match=pattern):
         wfe.analyse(small_segments, n_waves=n_waves)
+
+
+# ---- all the waves by continuation (method="continuation", the default from 8 segments) ---
+def _continuation_against_dense(seg):
+    """Both paths' tracked waves: wavenumbers' relative difference per wave, eigenvectors'
+    overlap |phi^H phi_dense| (unit 2-norms), and the continuation's zgeev count."""
+    fast = wfe.analyse(seg, method="continuation")
+    dense = wfe.analyse(seg, method="dense")
+    overlap = np.abs(np.einsum("nkj,nkj->nj", fast.phi.conj(), dense.phi))
+    return fast, _rel_cols(fast.k, dense.k), overlap, wfe._all_by_continuation(seg)[4]
+
+
+def test_continuation_is_the_dense_path_on_the_paper_grid(paper_waves):
+    """Rayleigh quotient iteration from segment to segment finds every segment's complete set
+    of 45 eigen-pairs: the same tracked waves as zgeev on every segment, and zgeev needed only
+    at the start of each of the 8 runs of 64 segments. The two differ most in the slow wave,
+    whose small nu zgeev gets only to its backward error |2 s| eps: against a 35-digit
+    eigen-solution (mpmath) of segment 5's double-precision pencil, zgeev is off by 1.4e-10
+    and the continuation by 6.5e-13 (its quotient is iterated until it no longer moves)."""
+    fast, err, overlap, dense = _continuation_against_dense(paper_waves.segments)
+    assert err.max() < 1e-10, err
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-10)
+    assert dense == 8
+    for n in (0, 63, 64, 300, 511):                      # run starts and ends, and between
+        assert max(wfe.verify(fast, n).values()) < 1e-10
+
+
+@pytest.mark.parametrize("case", ["exceptional point", "active", "2 kHz"])
+def test_continuation_is_the_dense_path_off_the_paper_case(case):
+    """At the damping where waves 1 and 2 merge (an exceptional point between two segments,
+    where zgeev takes over one segment), with Zweig's active BM, and at 2 kHz. Wave 1 is the
+    ill-conditioned one there: measured 1.3e-10, 1.0e-10 and 3e-11, zgeev's error (see
+    above)."""
+    from cochlea import partition
+
+    model, frequency = FE_READING, 1000.0
+    if case == "exceptional point":
+        model = model.replace(damping_ratio=0.1771260458878426)  # Study.exceptional_point
+    elif case == "active":
+        model = model.replace(partition=partition.Zweig(gain=0.1))
+    else:
+        frequency = 2000.0
+    seg = segments.segment_stiffness(model, frequency, Mesh())
+    _, err, overlap, dense = _continuation_against_dense(seg)
+    assert err.max() < 5e-9, err
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
+    assert 8 <= dense <= 16
+
+
+def test_continuation_is_the_dense_path_on_16x8():
+    """153 pairs a segment, on 64 neighbouring segments of the 512 from 15 mm (one run)."""
+    mesh = Mesh(nx=512, ny_bm=8, ny_rest=8, nz=8)
+    centres = 15e-3 + mesh.spacing(FE_READING) * np.arange(64)
+    seg = segments.segment_stiffness(FE_READING, 1000.0, mesh, centres=centres)
+    _, err, overlap, dense = _continuation_against_dense(seg)
+    assert err.max() < 1e-9, err
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
+    assert dense == 1
+
+
+def test_continuation_falls_back_to_zgeev_where_the_pairs_fail():
+    """A segment whose starting pairs are another pencil's entirely (a step in the BM's
+    stiffness) still gets its complete set, from zgeev when the iteration does not give it:
+    forced here by starting every pair from one eigen-pair."""
+    seg = segments.segment_stiffness(FE_READING, 1000.0, SMALL)
+    ds, d, lr, e, et = wfe._duct_pencil(seg)
+    nb = len(e)
+    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
+    g, c = wfe._bm_parts(seg, 10)
+    nu, x = wfe._dense_duct(d, lr, e, et, g, c)
+    start_nu = np.full((1, len(nu)), nu[0])
+    start_x = np.broadcast_to(x[:, 0], (1, len(nu), len(nu))).copy()
+    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], start_nu, start_x)
+    assert not accepted[0]                       # every pair on one eigen-pair: refused
+    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], nu[None], x.T[None])
+    assert accepted[0]                           # the pencil's own pairs: accepted
+
+
+@pytest.mark.parametrize("kwargs, pattern", [
+    (dict(method="eig"), r"method must be 'auto', 'dense' or 'continuation', got 'eig'"),
+    (dict(method=None), r"method must be 'auto', 'dense' or 'continuation', got None"),
+    (dict(method="dense", n_waves=2), r"method='dense' is for all the waves: with n_waves"),
+])
+def test_method_bad_input(small_segments, kwargs, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        wfe.analyse(small_segments, **kwargs)

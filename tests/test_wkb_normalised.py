@@ -96,12 +96,15 @@ def test_decompose_wkb_rejects_foreign_normalisation(paper_case, slow_case):
 
 
 def test_a_wave_at_its_round_off_floor_counts_as_converged():
-    """Table 1 read literally: wave 12's iteration contracts by about 30 per step down to
-    ~1.5e-12, where round-off stops it just above tol = 1e-12; it has converged (no
-    warning), while the slow wave's iteration still runs away (not converged)."""
+    """Table 1 read literally, its waves by zgeev on every segment (method="dense"): wave
+    12's iteration contracts by about 30 per step down to ~1.5e-12, where round-off stops it
+    just above tol = 1e-12; it has converged (no warning), while the slow wave's iteration
+    still runs away (not converged). (The default continuation's eigen-pairs are more
+    accurate: there wave 12 falls below tol, 6e-13, without reaching the floor.)"""
     from cochlea import Study
 
-    waves = Study().waves("fe")
+    study = Study()
+    waves = wfe.analyse(study.model("fe"), study.frequency, study.mesh, method="dense")
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         norm = decomposition.wkb_normalise(waves, iterate=True)
