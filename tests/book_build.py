@@ -1,13 +1,17 @@
 """The book build that ``make book``, ``make test`` and the tests share, and its freshness.
 
-One build, run by :func:`build`, in two steps:
+One build, run by :func:`build`, in two overlapping steps:
 
-1. :func:`execute_chapters` executes every notebook chapter afresh, two at a time (one per
-   core; each kernel with one BLAS thread), longest first by the last build's timings; the
-   chapters in :data:`ALONE` (they time the machine) run afterwards with no other chapter
-   running. The executed notebooks go into MyST-NB's cache (``book/_build/.jupyter_cache``,
-   emptied first). A failing cell stops the build here, with its traceback.
-2. ``jupyter-book build book --warningiserror --keep-going --all`` renders them:
+1. :func:`execute_chapters` executes every notebook chapter afresh into MyST-NB's cache
+   (``book/_build/.jupyter_cache``, emptied first): first the chapters in :data:`ALONE`
+   (they time the machine) with nothing else running, then the others two at a time (one
+   per core; each kernel with one BLAS thread), longest first by the last build's timings.
+   A failing cell stops the build, with its traceback.
+2. ``jupyter-book build book --warningiserror --keep-going --all`` renders them. It starts
+   as soon as the :data:`ALONE` chapters are done, so that Sphinx (about a fifth of the
+   build, on one core) reads the plain pages and every chapter as it arrives while the
+   others execute: the book's ``cached_outputs`` extension reads the chapters in the order
+   they are executed and waits for each in the folder that :data:`READY_VAR` names.
    ``_config.yml`` sets ``execute_notebooks: cache``, so MyST-NB takes each chapter's
    outputs from that cache. A chapter that MyST-NB executes again instead (its notebook did
    not match the cache) fails the build: every chapter is executed exactly once.
@@ -40,6 +44,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import threading
@@ -64,6 +69,9 @@ EXECUTED = re.compile(r"^(?P<path>\S+?)(?:\.md|\.ipynb): Executed notebook in "
 CACHE_NAME = ".jupyter_cache"   # MyST-NB's default cache, book/_build/.jupyter_cache
 ALONE = ("performance",)        # chapters that measure timings: no other chapter beside them
 WORKERS = 2                     # chapters executed at once (this machine's cores)
+READY_VAR = "COCHLEA_BOOK_READY"  # tells book/_ext/cached_outputs.py where READY_NAME is
+READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) per chapter
+ORDER_NAME = "order"            # ... and the order in which the chapters are executed
 
 
 # ---- the table of contents ------------------------------------------------------------
@@ -214,25 +222,40 @@ class Execution:
     wall: float = 0.0                                         # s, all chapters
 
 
+def notebook_paths(book: Path = BOOK) -> dict[str, Path]:
+    """The notebook chapters of ``_toc.yml`` in order: page name -> source file."""
+    pages = [p for p in toc_pages(book) if is_notebook(p, book)]
+    return {p: (book / f"{p}.md") if (book / f"{p}.md").is_file() else book / f"{p}.ipynb"
+            for p in pages}
+
+
 def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int = 600,
                      log=None, progress: bool = False,
                      env: dict[str, str] | None = None,
-                     last: dict[str, float] | None = None) -> Execution:
+                     last: dict[str, float] | None = None,
+                     only: list[str] | None = None, clear: bool = True,
+                     ready: Path | None = None) -> Execution:
     """Execute every notebook chapter of ``book`` once and store it in MyST-NB's cache.
 
     ``last``: each chapter's execution time in the last build (s), to start the longest
-    first; default from the stamp of the last successful build."""
+    first; default from the stamp of the last successful build. ``only``: these chapters
+    only, in this order, ``workers`` at a time (default: all, the :data:`ALONE` ones after
+    the others and one at a time). ``clear``: empty the cache first. ``ready``: a folder in
+    which each chapter leaves ``<page>`` once it is in the cache, or ``<page>.failed`` (its
+    traceback) -- what the book's ``cached_outputs`` extension waits for when Sphinx reads
+    the pages while the chapters execute (:func:`build`). ``log`` may be written from
+    other threads too: each line is written whole."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
-    pages = [p for p in toc_pages(book) if is_notebook(p, book)]
-    paths = {p: (book / f"{p}.md") if (book / f"{p}.md").is_file() else book / f"{p}.ipynb"
-             for p in pages}
+    paths = notebook_paths(book)
+    pages = list(paths)
     cache = get_cache(str(book / "_build" / CACHE_NAME))
-    cache.clear_cache()
+    if clear:
+        cache.clear_cache()
     out, t0 = Execution(), time.monotonic()
 
     def collect(future) -> None:
@@ -248,26 +271,33 @@ def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int 
             print(f"  {line}", flush=True)
         if error is not None:
             out.errors[page] = error
+            if ready is not None:
+                (ready / f"{page}.failed").write_text(error, encoding="utf-8")
             return
         cache.cache_notebook_bundle(
             CacheBundleIn(nbformat.reads(text, as_version=4), str(paths[page]),
                           data={"execution_seconds": seconds}),
             check_validity=False, overwrite=True)
+        if ready is not None:
+            (ready / page).touch()
 
-    if last is None:
-        last = (read_stamp(book) or {}).get("executed", {})
-    parallel, alone = _execution_order(pages, last, paths)
+    if only is None:
+        if last is None:
+            last = (read_stamp(book) or {}).get("executed", {})
+        parallel, alone = _execution_order(pages, last, paths)
+        runs = [(parallel, workers), (alone, 1)]
+    else:
+        runs = [(list(only), workers)]
     cwd = str(book)
     stderr = getattr(log, "name", None)
     init = {"initializer": _set_env, "initargs": (env or {}, stderr)}
-    with ProcessPoolExecutor(max_workers=max(1, min(workers, len(parallel) or 1)),
-                             **init) as pool:
-        futures = [pool.submit(_execute_one, str(paths[p]), cwd, timeout) for p in parallel]
-        for future in as_completed(futures):
-            collect(future)
-    with ProcessPoolExecutor(max_workers=1, **init) as pool:
-        for p in alone:
-            collect(pool.submit(_execute_one, str(paths[p]), cwd, timeout))
+    for run, n in runs:
+        if not run:
+            continue
+        with ProcessPoolExecutor(max_workers=max(1, min(n, len(run))), **init) as pool:
+            futures = [pool.submit(_execute_one, str(paths[p]), cwd, timeout) for p in run]
+            for future in as_completed(futures):
+                collect(future)
     out.wall = time.monotonic() - t0
     return out
 
@@ -332,13 +362,34 @@ def _set_env(env: dict[str, str], stderr: str | None = None) -> None:
         os.close(fd)
 
 
+class _Log:
+    """A log file that several threads write whole lines to (the chapters' progress and
+    Sphinx's output)."""
+
+    def __init__(self, fh):
+        self._fh, self._lock, self.name = fh, threading.Lock(), fh.name
+
+    def write(self, text: str) -> None:
+        with self._lock:
+            self._fh.write(text)
+
+    def flush(self) -> None:
+        with self._lock:
+            self._fh.flush()
+
+
 def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
           progress: bool = False, timeout: float | None = None,
           book: Path = BOOK, execute: bool = True) -> BuildResult:
     """Build the book; write the stamp only after a successful full build.
 
-    ``execute`` (default): execute the chapters first (:func:`execute_chapters`); False
-    leaves the execution to MyST-NB (the tests' stand-in jupyter-book)."""
+    ``execute`` (default): execute the chapters first (:func:`execute_chapters`): the
+    :data:`ALONE` ones (they time the machine) with nothing beside them, then Sphinx starts
+    and reads the other pages while those chapters execute, :data:`WORKERS` at a time,
+    longest first; the book's ``cached_outputs`` extension reads them in that order and
+    waits for each to be in the cache (``COCHLEA_BOOK_READY``, the folder of
+    :data:`READY_NAME`). A failing chapter stops Sphinx and the build. False leaves the
+    execution to MyST-NB (the tests' stand-in jupyter-book)."""
     build_dir = book / "_build"
     build_dir.mkdir(parents=True, exist_ok=True)
     stamp, log = build_dir / STAMP_NAME, build_dir / LOG_NAME
@@ -349,34 +400,44 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                PATH=f"{Path(cmd[0]).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     for var in THREAD_VARS:
         env.setdefault(var, "1")  # many small matrices: threaded BLAS only oversubscribes
+    env.pop(READY_VAR, None)
     started = time.time()
     t0 = time.monotonic()
     executed: dict[str, float] = {}
+    seconds_run: dict[str, float] = {}
     timed_out = threading.Event()
-    with open(log, "w", encoding="utf-8") as fh:
+
+    def failed(fh, errors: dict[str, str]) -> BuildResult:
+        for page, error in errors.items():
+            fh.write(f"ERROR: chapter {page} failed: "
+                     f"{error.strip().splitlines()[-1] if error.strip() else ''}\n")
+        return BuildResult(1, time.monotonic() - t0, log, seconds_run)
+
+    with open(log, "w", encoding="utf-8") as raw:
+        fh = _Log(raw)
         if execute:
-            fh.write(f"executing the chapters, {WORKERS} at a time ({', '.join(ALONE)} alone)\n")
-            ex = execute_chapters(book, timeout=_config_timeout(book), log=fh,
-                                  progress=progress or echo, env=env, last=last)
-            if ex.errors:
-                for page, error in ex.errors.items():
-                    fh.write(f"ERROR: chapter {page} failed: "
-                             f"{error.strip().splitlines()[-1] if error.strip() else ''}\n")
-                return BuildResult(1, time.monotonic() - t0, log, ex.seconds)
-            fh.write(f"chapters executed in {ex.wall:.1f} s\n")
+            paths = notebook_paths(book)
+            parallel, alone = _execution_order(list(paths), last, paths)
+            ready = build_dir / READY_NAME
+            shutil.rmtree(ready, ignore_errors=True)
+            ready.mkdir()
+            (ready / ORDER_NAME).write_text("".join(f"{p}\n" for p in parallel),
+                                            encoding="utf-8")
+            fh.write(f"executing the chapters: {', '.join(alone) or 'none'} alone, then the "
+                     f"others {WORKERS} at a time while Sphinx reads the pages\n")
+            options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo,
+                           env=env)
+            first = execute_chapters(book, only=alone, workers=1, clear=True, **options)
+            seconds_run.update(first.seconds)
+            if first.errors:
+                return failed(fh, first.errors)
+            env = dict(env, **{READY_VAR: str(ready)})
         fh.write("$ " + " ".join(cmd) + "\n")
         with subprocess.Popen(cmd, cwd=book.parent, env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.STDOUT, text=True, errors="replace") as proc:
             assert proc.stdout is not None
 
-            def kill():
-                timed_out.set()
-                proc.kill()
-
-            watchdog = threading.Timer(timeout, kill) if timeout is not None else None
-            if watchdog is not None:
-                watchdog.start()
-            try:
+            def pump():
                 for line in proc.stdout:
                     fh.write(line)
                     if echo:
@@ -388,6 +449,28 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                         executed[name] = float(m["seconds"])
                         if progress and not execute:
                             print(f"  {name}: executed in {executed[name]:.1f} s", flush=True)
+
+            def kill():
+                timed_out.set()
+                proc.kill()
+
+            reader = threading.Thread(target=pump, daemon=True)
+            reader.start()
+            watchdog = threading.Timer(timeout, kill) if timeout is not None else None
+            if watchdog is not None:
+                watchdog.start()
+            try:
+                if execute:
+                    second = execute_chapters(book, only=parallel, workers=WORKERS,
+                                              clear=False, ready=ready, **options)
+                    seconds_run.update(second.seconds)
+                    if second.errors:
+                        proc.kill()
+                        reader.join()
+                        proc.wait()
+                        return failed(fh, second.errors)
+                    fh.write(f"chapters executed in {first.wall + second.wall:.1f} s\n")
+                reader.join()
             finally:
                 returncode = proc.wait()
                 if watchdog is not None:
@@ -401,7 +484,7 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                          "its notebook did not match the one executed first (see "
                          "tests/book_build.py, read_chapter)\n")
                 returncode = returncode or 1
-            executed = ex.seconds
+            executed = seconds_run
     seconds = time.monotonic() - t0
     if returncode == 0 and FULL in flags:
         stamp.write_text(json.dumps({"started": started, "seconds": round(seconds, 1),

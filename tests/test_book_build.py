@@ -188,3 +188,90 @@ def test_a_chapter_that_sphinx_executes_again_fails_the_build(tmp_path, monkeypa
     assert result.returncode == returncode and set(result.executed) == {"intro"}
     log = result.log.read_text()
     assert ("executed intro again" in log) == sphinx_executes
+
+
+def _fake_waiting_jupyter_book(tmp_path: Path, page: str) -> Path:
+    """A jupyter-book that, like the book's cached_outputs extension, waits for ``page`` in
+    the folder that COCHLEA_BOOK_READY names (and prints the order it was given)."""
+    script = tmp_path / "jupyter-book"
+    script.write_text("#!/bin/sh\n"
+                      f'cat "${book_build.READY_VAR}/{book_build.ORDER_NAME}"\n'
+                      f'while [ ! -e "${book_build.READY_VAR}/{page}" ]; do\n'
+                      f'  [ -e "${book_build.READY_VAR}/{page}.failed" ] && exit 3\n'
+                      "  sleep 0.05\ndone\necho read\nexit 0\n")
+    script.chmod(script.stat().st_mode | stat.S_IEXEC)
+    return script
+
+
+def test_sphinx_reads_while_the_chapters_execute_after_the_timing_chapter(tmp_path,
+                                                                          monkeypatch):
+    """The timing chapter runs alone first; then Sphinx starts, told the order in which the
+    others execute, and reads each once it is in the cache."""
+    book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "y = 2", "performance": "z = 3"})
+    (book / "_config.yml").write_text("title: t\n")
+    monkeypatch.setattr(book_build, "jupyter_book",
+                        lambda: _fake_waiting_jupyter_book(tmp_path, "two"))
+    result = book_build.build(echo=False, book=book)
+    log = result.log.read_text()
+    assert result.returncode == 0, log
+    assert set(result.executed) == {"intro", "two", "performance"}
+    assert log.index("performance: executed") < log.index("$ ") < log.index("\nread\n")
+    order = (book / "_build" / book_build.READY_NAME / book_build.ORDER_NAME).read_text()
+    assert order.split() == ["intro", "two"] or order.split() == ["two", "intro"]
+
+
+def test_a_chapter_failing_while_sphinx_reads_stops_the_build(tmp_path, monkeypatch):
+    book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "1 / 0"})
+    (book / "_config.yml").write_text("title: t\n")
+    monkeypatch.setattr(book_build, "jupyter_book",
+                        lambda: _fake_waiting_jupyter_book(tmp_path, "never"))
+    result = book_build.build(echo=False, book=book)
+    log = result.log.read_text()
+    assert result.returncode == 1
+    assert "ERROR: chapter two failed: ZeroDivisionError" in book_build.ANSI.sub("", log)
+    assert not (book / "_build" / book_build.STAMP_NAME).exists()
+
+
+# ---- book/_ext/cached_outputs.py: Sphinx waits for each chapter -------------------------
+@pytest.fixture
+def cached_outputs(monkeypatch, tmp_path):
+    import importlib
+    import sys
+
+    monkeypatch.syspath_prepend(str(book_build.BOOK / "_ext"))
+    sys.modules.pop("cached_outputs", None)
+    module = importlib.import_module("cached_outputs")
+    ready = tmp_path / "ready"
+    ready.mkdir()
+    (ready / "order").write_text("wfe\nintro\n")
+    monkeypatch.setenv(module.READY_VAR, str(ready))
+    assert module.READY_VAR == book_build.READY_VAR
+    return module, ready
+
+
+def test_the_chapters_are_read_in_the_order_they_execute(cached_outputs):
+    module, _ = cached_outputs
+    docnames = ["api", "intro", "refs", "wfe"]
+    module._read_in_execution_order(None, None, docnames)
+    assert docnames == ["api", "refs", "wfe", "intro"]
+
+
+def test_a_chapter_is_read_once_it_is_ready_and_a_failed_one_stops_sphinx(cached_outputs):
+    from sphinx.errors import ExtensionError
+
+    module, ready = cached_outputs
+    module._wait_for_chapter(None, "api", [""])          # not a chapter: no wait
+    (ready / "wfe").touch()
+    module._wait_for_chapter(None, "wfe", [""])          # ready: returns
+    (ready / "intro.failed").write_text("Traceback ...\nZeroDivisionError")
+    with pytest.raises(ExtensionError, match="chapter intro failed to execute"):
+        module._wait_for_chapter(None, "intro", [""])
+
+
+def test_without_the_variable_nothing_waits(cached_outputs, monkeypatch):
+    module, _ = cached_outputs
+    monkeypatch.delenv(module.READY_VAR)
+    docnames = ["wfe", "api", "intro"]
+    module._read_in_execution_order(None, None, docnames)
+    assert docnames == ["wfe", "api", "intro"]
+    module._wait_for_chapter(None, "wfe", [""])

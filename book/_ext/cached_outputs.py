@@ -1,17 +1,66 @@
-"""Put the executed notebooks, with their outputs, in ``_build/jupyter_execute/``.
+"""The executed notebooks, from MyST-NB's cache: waited for, and put in ``jupyter_execute/``.
 
-The book is executed into MyST-NB's cache before Sphinx runs (``tests/book_build.py``), and
-``execute_notebooks: cache`` renders each page from it. In that mode MyST-NB 1.4 renders the
-cached outputs but writes the notebook it *read* (no outputs) to
-``_build/jupyter_execute/<page>.ipynb``, the file that the ``.ipynb`` download
-(``ipynb_download``) and the notebook tests use. Once every page is read, this extension
-rewrites each of those files as the cached, executed notebook (jupyter-cache's own match
-and merge, keyed on the code cells), so they hold what the pages show.
+The book is executed into MyST-NB's cache by ``tests/book_build.py``, and
+``execute_notebooks: cache`` renders each page from it.
+
+**Waiting for the chapters.** ``book_build`` starts Sphinx while most chapters still execute,
+with ``COCHLEA_BOOK_READY`` naming a folder that holds ``order`` (those chapters, in the
+order they are executed) and, for each chapter, ``<page>`` once it is in the cache or
+``<page>.failed``. Then this extension reads the other pages first and those chapters in
+that order, and before reading each waits for its file (an ``ExtensionError`` if it failed,
+or if it has not come within ``WAIT`` seconds). Without the variable (a plain
+``jupyter-book build book``) nothing waits.
+
+**The executed notebooks.** In cache mode MyST-NB 1.4 renders the cached outputs but writes
+the notebook it *read* (no outputs) to ``_build/jupyter_execute/<page>.ipynb``, the file
+that the ``.ipynb`` download (``ipynb_download``) and the notebook tests use. Once every
+page is read, this extension rewrites each of those files as the cached, executed notebook
+(jupyter-cache's own match and merge, keyed on the code cells), so they hold what the pages
+show.
 """
 
+import os
+import time
 from pathlib import Path
 
 import nbformat
+from sphinx.errors import ExtensionError
+
+READY_VAR = "COCHLEA_BOOK_READY"   # as tests/book_build.py sets it
+WAIT = 3600.0                      # s, at most, for one chapter to be executed
+
+
+def _ready() -> Path | None:
+    folder = os.environ.get(READY_VAR)
+    return Path(folder) if folder else None
+
+
+def _order(folder: Path) -> list[str]:
+    return (folder / "order").read_text(encoding="utf-8").split()
+
+
+def _read_in_execution_order(app, env, docnames):
+    folder = _ready()
+    if folder is None:
+        return
+    order = [d for d in _order(folder) if d in docnames]
+    rest = [d for d in docnames if d not in order]
+    docnames[:] = rest + order
+
+
+def _wait_for_chapter(app, docname, source):
+    folder = _ready()
+    if folder is None or docname not in _order(folder):
+        return
+    t0 = time.monotonic()
+    while not (folder / docname).exists():
+        failed = folder / f"{docname}.failed"
+        if failed.exists():
+            raise ExtensionError(f"chapter {docname} failed to execute:\n"
+                                 + failed.read_text(encoding="utf-8"))
+        if time.monotonic() - t0 > WAIT:
+            raise ExtensionError(f"chapter {docname} was not executed within {WAIT:.0f} s")
+        time.sleep(0.05)
 
 
 def _cache_path(app) -> Path:
@@ -40,5 +89,7 @@ def _merge_outputs(app, env):
 
 
 def setup(app):
+    app.connect("env-before-read-docs", _read_in_execution_order)
+    app.connect("source-read", _wait_for_chapter)
     app.connect("env-updated", _merge_outputs)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
