@@ -414,7 +414,7 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     )
 
 
-def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
+def added_mass(model: BoxModel, mesh: Mesh | None = None, method: str = "modes") -> float:
     """Long-wave fluid added mass of the FE cross-section on the BM mode, kg/m².
 
     The near-field part of the pressure that a BM velocity ``V sin(pi y / B)`` drives in the
@@ -425,14 +425,23 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
     the mass of two. It is the FE counterpart of ``2 rho (a - b) / h`` (Eq. 8)
     and of :func:`cochlea.dispersion.added_mass_exact`.
 
+    ``method="modes"`` (default) solves it in the face's rigid-duct modes
+    (:func:`cochlea.ducts.duct_basis`), where ``Kyz`` is diagonal: ``P'`` has no plane-mode
+    part (it is the zero-mean solution) and ``f^T P' = sum_m (Phi_m^T f)^2 / kappa_m^2`` over
+    the other modes, ``O(n_face n_bm)``; ``"dense"`` solves the ``(n_face + 1)``-square
+    system with the zero-mean constraint (the reference: the same number to round-off).
+
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> round(added_mass(BoxModel(), Mesh()), 3)         # kg/m^2
     0.444
+    >>> abs(added_mass(BoxModel(), Mesh(), method="dense") / added_mass(BoxModel()) - 1) < 1e-12
+    True
     """
+    if method not in ("modes", "dense"):
+        raise ValueError(f"method must be 'modes' or 'dense', got {method!r}")
     mesh = _model_mesh(model, mesh)
-    cs = cross_section(model, mesh)
     y = mesh.y_nodes(model)
     g, wg = np.polynomial.legendre.leggauss(8)
     t = (g + 1) / 2
@@ -442,6 +451,15 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
         s = np.sin(np.pi * (y[e] + t * h) / model.bm_width) * wg / 2 * h
         fy[e] += np.sum((1 - t) * s)
         fy[e + 1] += np.sum(t * s)
+    scale = 2 * model.chambers * model.rho / model.bm_width
+    if method == "modes":
+        from .ducts import duct_basis
+
+        basis = duct_basis(model, mesh)
+        load = basis.bm_rows.T @ fy[: mesh.ny_bm + 1]          # Phi^T f
+        kappa2 = basis.eigenvalues                              # [0]: the plane mode, 0
+        return float(scale * np.sum(load[1:] ** 2 / kappa2[1:]))
+    cs = cross_section(model, mesh)
     f = np.zeros(mesh.n_face)
     f[mesh.bm_face_nodes] = fy[: mesh.ny_bm + 1]
     m_one = cs.mass.sum(axis=1)
@@ -451,4 +469,4 @@ def added_mass(model: BoxModel, mesh: Mesh | None = None) -> float:
     aug[:n, :n] = cs.stiffness
     aug[:n, n] = aug[n, :n] = m_one
     p = np.linalg.solve(aug, np.append(rhs, 0.0))[:n]
-    return float(2 * model.chambers * model.rho / model.bm_width * f @ p)
+    return float(scale * f @ p)

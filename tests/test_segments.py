@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import Mesh, segments
+from cochlea import BoxModel, Mesh, segments
 
 
 def test_dense_equals_fluid_plus_bm(small_segments):
@@ -85,3 +85,18 @@ def test_bad_input_names_the_argument(small_segments, small_result, case):
     call, error, pattern = _bad_calls(small_segments, small_result)[case]
     with pytest.raises(error, match=pattern):
         call()
+
+
+@pytest.mark.parametrize("sections", [(4, 4, 4), (2, 6, 3), (16, 16, 16), (32, 32, 32)])
+@pytest.mark.parametrize("chambers", [1, 2])
+def test_added_mass_in_duct_modes_is_the_constrained_solve(sections, chambers):
+    """The duct-mode sum (no plane mode, Kyz diagonal) and the (n_face + 1)-square solve with
+    the zero-mean constraint: the same number to round-off (observed 5e-14), up to 64 x 32."""
+    model, mesh = BoxModel(chambers=chambers), Mesh(512, *sections)
+    fast = segments.added_mass(model, mesh)
+    assert fast == pytest.approx(segments.added_mass(model, mesh, method="dense"), rel=1e-12)
+
+
+def test_added_mass_bad_method():
+    with pytest.raises(ValueError, match=r"method must be 'modes' or 'dense', got 'lu'"):
+        segments.added_mass(BoxModel(), Mesh(), method="lu")
