@@ -95,7 +95,9 @@ sphinx:
     math_numfig: true
     # API chapter: numpy-style docstrings only.
     autodoc_member_order: bysource
-    autodoc_typehints: description
+    # types from the docstrings' Parameters sections, not the annotations (which would
+    # repeat them, at a fifth of the API page's build time)
+    autodoc_typehints: none
     autodoc_default_options:
       members: true
       show-inheritance: true
