@@ -83,6 +83,9 @@ sphinx:
       - cached_outputs             # book/_ext: the executed notebooks, from the cache
       - ipynb_download             # book/_ext: the executed .ipynb next to the .md download
       - paper_role                 # book/_ext: {paper}`...`, the paper's numbers, marked
+    # the page contents list sections (one per module on the API page), not every
+    # function and class: hundreds of entries cost the API page seconds to build
+    toc_object_entries: false
     # Figures and tables numbered across the whole book (no chapter prefix), so that the
     # numbers can match the paper's "Fig. 1" ... "Fig. 7" and "Table 1".
     numfig: true
