@@ -40,7 +40,7 @@ Rayleigh quotient iteration from its eigen-pair in the segment before.
 
 All the waves (the default) are found the same way, by continuation
 (``method="continuation"``, the default from 8 segments on): ``zgeev`` on the first segment
-of each run of 64, then Rayleigh quotient iteration on all 45 pairs at once from each segment
+of each run of 32, then Rayleigh quotient iteration on all 45 pairs at once from each segment
 to the next, the runs side by side, in the duct modes, where each step costs
 ``O(n_face^2 n_bm)`` instead of ``zgeev``'s ``O(n_face^3)``. A segment whose pairs are not
 its complete set to round-off (a residual, or two pairs not ``D~_LR``-orthogonal, as distinct
@@ -381,30 +381,31 @@ def _bm_parts(seg: Segments, n: int):
 def _to_nodes(seg: Segments, ds, nu, phi):
     """Eigen-pairs in duct modes ``phi (nx, n_face, m)`` to the nodal ``phi`` (unit 2-norm,
     the largest component real and positive, as ``zgeev`` returns them), ``D~_LL phi`` and
-    ``D~_LR phi``, as :func:`_from_pairs` takes them with ``nu``."""
+    ``D~_LR phi``, as :func:`_from_pairs` takes them with ``nu``: the nodal vectors once
+    (``Phi a``), then the face blocks applied to them as :func:`_forward_waves` does (the
+    fluid's, the same on every face, plus the BM's on its nodes)."""
     basis = ds.basis
-    nb = len(seg.bm_index) // 2
-    n_seg, _, m = phi.shape
-    e = basis.bm_rows
-    et = np.ascontiguousarray(e.T)
+    n_seg, nf, m = phi.shape
     ny, nz = len(basis.y_eigenvalues), len(basis.z_eigenvalues)
-
-    def nodal(a, fy, fz):                  # (fy (x) fz) a, as two batched products
-        a = (fz @ a.reshape(n_seg, ny, nz, m)).reshape(n_seg, ny, nz * m)
-        return (fy @ a).reshape(n_seg, ny * nz, m)
-
+    if nf <= 100:                           # one product with Phi = Phi_y (x) Phi_z
+        p = np.kron(basis.y_modes, basis.z_modes) @ phi
+    else:                                   # two (O(n (ny + nz)) instead of O(n^2))
+        p = phi.reshape(n_seg, ny, nz, m).transpose(0, 1, 3, 2).reshape(-1, nz)
+        p = (p @ basis.z_modes.T).reshape(n_seg, ny, m, nz).transpose(0, 2, 3, 1)
+        p = (p.reshape(-1, ny) @ basis.y_modes.T).reshape(n_seg, m, nz, ny)
+        p = np.ascontiguousarray(p.transpose(0, 3, 2, 1)).reshape(n_seg, nf, m)
     # zgeev's normalisation of the nodal vectors (unit 2-norm, the largest component real
     # and positive), so that the waves' phases along x are as smooth as the dense path's
-    p = nodal(phi, basis.y_modes, basis.z_modes)
     top = np.take_along_axis(p, np.argmax(np.abs(p), axis=1)[:, None, :], axis=1)
-    phi = phi * (top.conj() / np.abs(top) / np.linalg.norm(p, axis=1, keepdims=True))
-    bll, blr = seg.bm[:, :nb, :nb], seg.bm[:, :nb, nb:]
-    ep_phi = e @ phi
-    ll_phi = ds.ll[:, None] * phi + et @ (bll @ ep_phi)
-    c_phi = ds.lr[:, None] * phi + et @ (blr @ ep_phi)
-    iy, iz = np.linalg.inv(basis.y_modes).T, np.linalg.inv(basis.z_modes).T
-    return (nu, nodal(phi, basis.y_modes, basis.z_modes), nodal(ll_phi, iy, iz),
-            nodal(c_phi, iy, iz))
+    p *= top.conj() / np.abs(top) / np.linalg.norm(p, axis=1, keepdims=True)
+    nb = len(seg.bm_index) // 2
+    node = seg.mesh.bm_face_nodes
+    fluid = seg.fluid.astype(complex)
+    ll_p, c_p = fluid[:nf, :nf] @ p, fluid[:nf, nf:] @ p
+    pb = p[:, node, :]
+    ll_p[:, node, :] += seg.bm[:, :nb, :nb] @ pb
+    c_p[:, node, :] += seg.bm[:, :nb, nb:] @ pb
+    return nu, p, ll_p, c_p
 
 
 #: ``method="auto"`` follows the waves by continuation from this many segments on.
@@ -498,7 +499,7 @@ def _continue_pairs(d, lr, e, eo, g, c, nu, x):
 
 
 #: Segments a run of continuation covers (from one zgeev at its start); runs go side by side.
-_RUN = 64
+_RUN = 32
 
 
 def _all_by_continuation(seg: Segments):

@@ -372,15 +372,15 @@ def _continuation_against_dense(seg):
 def test_continuation_is_the_dense_path_on_the_paper_grid(paper_waves):
     """Rayleigh quotient iteration from segment to segment finds every segment's complete set
     of 45 eigen-pairs: the same tracked waves as zgeev on every segment, and zgeev needed only
-    at the start of each of the 8 runs of 64 segments. The two differ most in the slow wave,
+    at the start of each of the 16 runs of 32 segments. The two differ most in the slow wave,
     whose small nu zgeev gets only to its backward error |2 s| eps: against a 35-digit
     eigen-solution (mpmath) of segment 5's double-precision pencil, zgeev is off by 1.4e-10
     and the continuation by 6.5e-13 (its quotient is iterated until it no longer moves)."""
     fast, err, overlap, dense = _continuation_against_dense(paper_waves.segments)
     assert err.max() < 1e-10, err
     np.testing.assert_allclose(overlap, 1.0, atol=1e-10)
-    assert dense == 8
-    for n in (0, 63, 64, 300, 511):                      # run starts and ends, and between
+    assert dense == 16
+    for n in (0, 31, 32, 300, 511):                      # run starts and ends, and between
         assert max(wfe.verify(fast, n).values()) < 1e-10
 
 
@@ -403,18 +403,18 @@ def test_continuation_is_the_dense_path_off_the_paper_case(case):
     _, err, overlap, dense = _continuation_against_dense(seg)
     assert err.max() < 5e-9, err
     np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
-    assert 8 <= dense <= 16
+    assert 16 <= dense <= 24
 
 
 def test_continuation_is_the_dense_path_on_16x8():
-    """153 pairs a segment, on 64 neighbouring segments of the 512 from 15 mm (one run)."""
+    """153 pairs a segment, on 64 neighbouring segments of the 512 from 15 mm (two runs)."""
     mesh = Mesh(nx=512, ny_bm=8, ny_rest=8, nz=8)
     centres = 15e-3 + mesh.spacing(FE_READING) * np.arange(64)
     seg = segments.segment_stiffness(FE_READING, 1000.0, mesh, centres=centres)
     _, err, overlap, dense = _continuation_against_dense(seg)
     assert err.max() < 1e-9, err
     np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
-    assert dense == 1
+    assert dense == 2
 
 
 def test_continuation_falls_back_to_zgeev_where_the_pairs_fail():
