@@ -2,8 +2,9 @@
 ``cochlea`` console script, the same command.
 
 The command runs in a subprocess, as a user runs it: one full run at the paper's frequency
-(png and pdf, about 7 s), one small run at another frequency, and the argument errors,
-which fail before anything is computed.
+(png and pdf, about 7 s), one small run at another frequency, the help, the sweeps and one
+argument error; the other argument errors, which fail before anything is computed, run
+``main`` in this process.
 """
 
 from __future__ import annotations
@@ -148,33 +149,40 @@ def _assert_one_line_error(result: subprocess.CompletedProcess, mentions: str) -
 
 
 @pytest.mark.parametrize("case", list(ERRORS))
-def test_bad_argument(tmp_path, case):
+def test_bad_argument(tmp_path, capsys, case):
+    """In this process (``main``), as the errors are raised before anything is computed;
+    the subprocess's own exit and message: :func:`test_bad_argument_in_a_subprocess`."""
     extra, mentions = ERRORS[case]
     outdir = tmp_path / "out"
-    result = run_cli("figures", str(outdir), *extra)
-    _assert_one_line_error(result, mentions)
+    assert _main_error(capsys, ["figures", str(outdir), *extra], mentions) == 2
     assert not outdir.exists(), "OUTDIR was created although the arguments are bad"
 
 
-def test_missing_outdir_argument():
-    _assert_one_line_error(run_cli("figures"), "OUTDIR")
+def test_bad_argument_in_a_subprocess(tmp_path):
+    outdir = tmp_path / "out"
+    _assert_one_line_error(run_cli("figures", str(outdir), "--frequency", "1kHz"), "frequency")
+    assert not outdir.exists()
 
 
-def test_outdir_is_a_file(tmp_path):
+def test_missing_outdir_argument(capsys):
+    _main_error(capsys, ["figures"], "OUTDIR")
+
+
+def test_outdir_is_a_file(tmp_path, capsys):
     path = tmp_path / "file.txt"
     path.write_text("not a directory")
-    _assert_one_line_error(run_cli("figures", str(path)), "not a directory")
-    _assert_one_line_error(run_cli("figures", str(path / "sub")), "cannot create")
+    _main_error(capsys, ["figures", str(path)], "not a directory")
+    _main_error(capsys, ["figures", str(path / "sub")], "cannot create")
     assert path.read_text() == "not a directory"
 
 
-def test_outdir_not_writable(tmp_path):
+def test_outdir_not_writable(tmp_path, capsys):
     target = _unwritable_dir(tmp_path)
     try:
         if target is None:
             pytest.skip("no directory here is unwritable for this user (root, writable /sys)")
-        _assert_one_line_error(run_cli("figures", str(target)), "cannot write")
-        _assert_one_line_error(run_cli("figures", str(target / "sub")), "OUTDIR")
+        _main_error(capsys, ["figures", str(target)], "cannot write")
+        _main_error(capsys, ["figures", str(target / "sub")], "OUTDIR")
     finally:
         (tmp_path / "locked").chmod(0o700)
 

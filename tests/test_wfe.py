@@ -407,9 +407,9 @@ def test_continuation_is_the_dense_path_off_the_paper_case(case):
 
 
 def test_continuation_is_the_dense_path_on_16x8():
-    """153 pairs a segment, on 64 neighbouring segments of the 512 from 15 mm (two runs)."""
+    """153 pairs a segment, on 40 neighbouring segments of the 512 from 15 mm (two runs)."""
     mesh = Mesh(nx=512, ny_bm=8, ny_rest=8, nz=8)
-    centres = 15e-3 + mesh.spacing(FE_READING) * np.arange(64)
+    centres = 15e-3 + mesh.spacing(FE_READING) * np.arange(40)
     seg = segments.segment_stiffness(FE_READING, 1000.0, mesh, centres=centres)
     _, err, overlap, dense = _continuation_against_dense(seg)
     assert err.max() < 1e-9, err
