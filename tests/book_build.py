@@ -5,7 +5,8 @@ One build, run by :func:`build`, in two overlapping steps:
 1. :func:`execute_chapters` executes every notebook chapter afresh into MyST-NB's cache
    (``book/_build/.jupyter_cache``, emptied first): first the chapters in :data:`ALONE`
    (they time the machine) with nothing else running, then the others two at a time (one
-   per core; each kernel with one BLAS thread), longest first by the last build's timings.
+   per core; each kernel with one BLAS thread), longest first by the last build's timings
+   (on a fresh clone by the typical ones, ``tests/chapter_seconds.json``).
    A failing cell stops the build, with its traceback.
 2. ``jupyter-book build book --warningiserror --keep-going --all`` renders them. It starts
    as soon as the :data:`ALONE` chapters are done, so that Sphinx (about a fifth of the
@@ -72,6 +73,7 @@ WORKERS = 2                     # chapters executed at once (this machine's core
 READY_VAR = "COCHLEA_BOOK_READY"  # tells book/_ext/cached_outputs.py where READY_NAME is
 READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) per chapter
 ORDER_NAME = "order"            # ... and the order in which the chapters are executed
+TYPICAL = Path(__file__).with_name("chapter_seconds.json")   # see typical_seconds
 
 
 # ---- the table of contents ------------------------------------------------------------
@@ -196,16 +198,31 @@ def _execute_one(path: str, cwd: str, timeout: int) -> tuple[str, str | None, fl
     return path, nbformat.writes(nb), result.time, None
 
 
+def typical_seconds() -> dict[str, float]:
+    """Each chapter's execution time in a build on this project's machine (2 cores, s):
+    :data:`TYPICAL`, the order of a fresh clone's first build (there is no last build)."""
+    try:
+        return {str(k): float(v) for k, v in
+                json.loads(TYPICAL.read_text(encoding="utf-8")).items()}
+    except (OSError, ValueError, AttributeError):
+        return {}
+
+
 def _execution_order(pages: list[str], last: dict[str, float],
-                     paths: dict[str, Path]) -> tuple[list[str], list[str]]:
+                     paths: dict[str, Path],
+                     typical: dict[str, float] | None = None) -> tuple[list[str], list[str]]:
     """(parallel, alone): the first longest first by ``last``, the last build's timings.
 
-    Without timings for every chapter (a fresh clone), by the length of their code instead:
-    a crude estimate, but it starts the long chapters first, which is what balances the two
-    workers."""
+    Without timings for every chapter (a fresh clone), by ``typical`` (default
+    :func:`typical_seconds`) when it has them all; else by the length of their code: a crude
+    estimate (the report's short code computes every claim), but it starts the long
+    chapters first, which is what balances the two workers."""
     parallel = [p for p in pages if p not in ALONE]
-    if all(p in last for p in parallel):
-        parallel.sort(key=lambda p: -float(last[p]))
+    typical = typical_seconds() if typical is None else typical
+    for seconds in (last, typical):
+        if all(p in seconds for p in parallel):
+            parallel.sort(key=lambda p: -float(seconds[p]))
+            break
     else:
         def code_length(page: str) -> int:
             nb = read_chapter(paths[page])

@@ -275,3 +275,15 @@ def test_without_the_variable_nothing_waits(cached_outputs, monkeypatch):
     module._read_in_execution_order(None, None, docnames)
     assert docnames == ["wfe", "api", "intro"]
     module._wait_for_chapter(None, "wfe", [""])
+
+
+def test_a_fresh_clone_orders_the_chapters_by_their_typical_times(tmp_path):
+    """Without a last build, the committed typical times order the chapters (when they cover
+    them all), not their code's length; and they cover every chapter of the book."""
+    book = _chapter_book(tmp_path, {"intro": "x = 1", "long": "\n".join(["y = 2"] * 50),
+                                    "performance": "z = 3"})
+    paths = {p: book / f"{p}.md" for p in ("intro", "long", "performance")}
+    typical = {"intro": 9.0, "long": 1.0, "performance": 5.0}
+    assert book_build._execution_order(list(paths), {}, paths, typical) == (
+        ["intro", "long"], ["performance"])
+    assert set(book_build.notebook_paths()) <= set(book_build.typical_seconds())
