@@ -215,8 +215,10 @@ def _start(kind: str, n: int):
         return ex, lambda: ex.shutdown(wait=True)
     import distributed
 
+    # the scheduler always starts an HTTP server: on a free port, not the default 8787 that
+    # another cluster (a test beside this one) may hold
     cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
     client = distributed.Client(cluster, set_as_default=False)
     client.wait_for_workers(n)
     client.run(_ping)

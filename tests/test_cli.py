@@ -298,7 +298,7 @@ def test_sweep_on_a_dask_scheduler(tmp_path):
 
     out = tmp_path / "out.nc"
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
         result = run_cli(*_sweep_args(out, "--scheduler", cluster.scheduler_address,
                                       "--quiet", n="6"))
         with distributed.Client(cluster, set_as_default=False) as client:

@@ -275,7 +275,7 @@ def test_lost_dask_worker_is_replaced_and_the_sweep_completes(tmp_path, uninterr
 
     store = tmp_path / "sweep.zarr"
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
             distributed.Client(cluster) as client:
         pids = list(client.run(os.getpid).values())
 

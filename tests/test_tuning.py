@@ -80,9 +80,10 @@ def test_sweep_on_a_process_pool_equals_serial(serial):
 
 def test_sweep_on_a_dask_client_equals_serial(serial):
     import distributed  # a test dependency (pyproject test extra, requirements/book.txt)
-    # a local cluster on the loopback interface only, no dashboard
+    # a local cluster on the loopback interface only; its HTTP server (always started) on a
+    # free port: the default 8787 may be taken by a cluster of a test running beside this one
     with distributed.Client(n_workers=2, threads_per_worker=1, processes=True,
-                            host="127.0.0.1", dashboard_address=None) as client:
+                            host="127.0.0.1", dashboard_address="127.0.0.1:0") as client:
         par = sweeps.sweep(FE_READING, FREQS, SMALL, executor=client)
     np.testing.assert_allclose(par.v_bm.values, serial.v_bm.values, rtol=1e-12, atol=0)
 
