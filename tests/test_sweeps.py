@@ -227,11 +227,14 @@ def ctrl_c():
 def test_interrupt_then_resume_computes_only_the_rest(tmp_path, uninterrupted, ctrl_c):
     store = tmp_path / "sweep.zarr"
     # Ctrl-C (SIGINT in the main thread) when the second of eight one-frequency chunks ends,
-    # once the first is in the store (the one worker thread waits for that: deterministic)
+    # once the first is in the store; the one worker thread waits for that, and then for the
+    # main thread to have cancelled the rest, so that no third chunk starts meanwhile (on a
+    # busy machine the main thread may take that long to see the interrupt): deterministic
     def interrupt(n):
         if n == 2:
             _wait_for(lambda: any((store / "done" / "c").glob("*")))
             _thread.interrupt_main()
+            _wait_for(lambda: sum(f.cancelled() for f in ex.futures) >= len(FREQS) - 2)
 
     with ThreadPoolExecutor(1) as pool:
         ex = Watched(pool, on_done=interrupt)
@@ -240,8 +243,8 @@ def test_interrupt_then_resume_computes_only_the_rest(tmp_path, uninterrupted, c
     kept = _done_in(store)
     assert 1 <= kept <= 2                # the chunk being recorded may be lost
     assert len(ex.submitted) == len(FREQS)
-    # Ctrl-C stopped the work: the chunks not started (all but the third, at most) cancelled
-    assert sum(f.cancelled() for f in ex.futures) >= len(FREQS) - 3
+    # Ctrl-C stopped the work: the chunks not started (all but the first two) cancelled
+    assert sum(f.cancelled() for f in ex.futures) == len(FREQS) - 2
     with ThreadPoolExecutor(2) as pool:
         resume = Watched(pool)
         ds = sweeps.sweep(FE_READING, FREQS, SMALL, executor=resume, chunk_size=1, store=store)
