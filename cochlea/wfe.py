@@ -429,16 +429,18 @@ def _dense_duct(d, lr, e, et, g, c):
     return nu, x / np.linalg.norm(x, axis=0)
 
 
-def _continue_pairs(d, lr, e, eo, g, c, nu, x):
+def _continue_pairs(d, lr, e, eo, g, c, x):
     """Rayleigh quotient iteration on every eigen-pair of a batch of segments at once.
 
-    ``g, c (B, n_bm, n_bm)``: the BM parts of ``B`` segments (:func:`_bm_parts`); ``nu
-    (B, m)``, ``x (B, m, n_face)``: the starting pairs (rows, duct modes), the pairs of each
-    segment's neighbour. Each step solves ``(2 s + nu_j c) y_j = c x_j`` by the Woodbury
-    identity on ``diag(d + nu_j lr) + E^T (g + nu_j c) E`` (``eo``: the products
-    ``E_i E_k`` of ``E``'s rows, so that every ``E diag(.) E^T`` is one product) and takes
-    the quotient ``nu_j = -y_j^T 2 s y_j / y_j^T c y_j`` (the pencil is complex symmetric:
-    cubic convergence); a pair stops when its residual is within :data:`_RESIDUAL`.
+    ``g, c (B, n_bm, n_bm)``: the BM parts of ``B`` segments (:func:`_bm_parts`);
+    ``x (B, m, n_face)``: the starting vectors (rows, duct modes), the eigenvectors of each
+    segment's neighbour, whose quotients on this segment's pencil are the first shifts. Each
+    step solves ``(2 s + nu_j c) y_j = c x_j`` by the Woodbury identity on
+    ``diag(d + nu_j lr) + E^T (g + nu_j c) E`` (``eo``: the products ``E_i E_k`` of ``E``'s
+    rows, so that every ``E diag(.) E^T`` is one product) and takes the quotient
+    ``nu_j = -y_j^T 2 s y_j / y_j^T c y_j`` (the pencil is complex symmetric: cubic
+    convergence); a pair stops when its residual is within :data:`_RESIDUAL` and its
+    quotient moved by at most :data:`_STILL` in the step.
     Returns ``nu``, ``x`` (unit rows) and, per segment, whether its pairs are the complete
     set: all converged within :data:`_STEPS` steps and ``c``-orthogonal to
     :data:`_BIORTHOGONAL` (two pairs converged to one, or a pair near an exceptional point,
@@ -449,7 +451,6 @@ def _continue_pairs(d, lr, e, eo, g, c, nu, x):
     scale_c = np.abs(lr).max() + np.abs(c).max(axis=(1, 2))
     seg = np.repeat(np.arange(n_b), m)                   # the segment of each pair
     x = x.reshape(n_b * m, nf).copy()
-    nu = nu.reshape(n_b * m).copy()
     cx = np.empty_like(x)
 
     def quotient(y, gs, cs, s):
@@ -460,8 +461,7 @@ def _continue_pairs(d, lr, e, eo, g, c, nu, x):
         res = np.linalg.norm(sy + q[:, None] * cy, axis=1) / (scale_s[s] + np.abs(q) * scale_c[s])
         return q, res, cy
 
-    q, _, cx[:] = quotient(x, g[seg], c[seg], seg)
-    nu = q                                                   # the first shifts
+    nu, _, cx[:] = quotient(x, g[seg], c[seg], seg)          # the first shifts
     active = np.arange(n_b * m)
     eye = np.eye(nb)
     ok = True
@@ -532,7 +532,7 @@ def _all_by_continuation(seg: Segments):
     dense = len(starts)
     # zgeev's pairs are backward stable, a long wave's small nu only to |2 s|: refined
     a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[starts], c_all[starts],
-                                     nu[starts], rows[starts])
+                                     rows[starts])
     nu[starts[accepted]], rows[starts[accepted]] = a[accepted], x[accepted]
     for step in range(1, _RUN):
         now = starts + step
@@ -540,7 +540,7 @@ def _all_by_continuation(seg: Segments):
         if not now.size:
             break
         a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[now], c_all[now],
-                                         nu[now - 1], rows[now - 1])
+                                         rows[now - 1])
         for i in np.flatnonzero(~accepted):
             a[i], xi = _dense_duct(d, lr, e, et, g_all[now[i]], c_all[now[i]])
             x[i] = xi.T

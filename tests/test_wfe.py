@@ -427,12 +427,12 @@ def test_continuation_falls_back_to_zgeev_where_the_pairs_fail():
     eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
     g, c = wfe._bm_parts(seg, 10)
     nu, x = wfe._dense_duct(d, lr, e, et, g, c)
-    start_nu = np.full((1, len(nu)), nu[0])
     start_x = np.broadcast_to(x[:, 0], (1, len(nu), len(nu))).copy()
-    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], start_nu, start_x)
+    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], start_x)
     assert not accepted[0]                       # every pair on one eigen-pair: refused
-    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], nu[None], x.T[None])
+    found, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], x.T[None])
     assert accepted[0]                           # the pencil's own pairs: accepted
+    np.testing.assert_allclose(found[0], nu, rtol=1e-9)
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
