@@ -9,10 +9,11 @@ One build, run by :func:`build`, in two overlapping steps:
    (on a fresh clone by the typical ones, ``tests/chapter_seconds.json``).
    A failing cell stops the build, with its traceback.
 2. ``jupyter-book build book --warningiserror --keep-going --all`` renders them. It starts
-   as soon as the :data:`ALONE` chapters are done, so that Sphinx (about a fifth of the
-   build, on one core) reads the plain pages and every chapter as it arrives while the
-   others execute: the book's ``cached_outputs`` extension reads the chapters in the order
-   they are executed and waits for each in the folder that :data:`READY_VAR` names.
+   at once (its start-up on one core while the timing chapter's kernel starts) and reads no
+   page before the :data:`ALONE` chapters are done (:data:`GO_NAME`); then Sphinx reads the
+   plain pages and every chapter as it arrives while the others execute: the book's
+   ``cached_outputs`` extension reads the chapters in the order they are executed and waits
+   for each in the folder that :data:`READY_VAR` names.
    ``_config.yml`` sets ``execute_notebooks: cache``, so MyST-NB takes each chapter's
    outputs from that cache. A chapter that MyST-NB executes again instead (its notebook did
    not match the cache) fails the build: every chapter is executed exactly once.
@@ -73,6 +74,7 @@ WORKERS = 2                     # chapters executed at once (this machine's core
 READY_VAR = "COCHLEA_BOOK_READY"  # tells book/_ext/cached_outputs.py where READY_NAME is
 READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) per chapter
 ORDER_NAME = "order"            # ... and the order in which the chapters are executed
+GO_NAME = "go"                  # ... and, once the ALONE chapters are done, this file
 TYPICAL = Path(__file__).with_name("chapter_seconds.json")   # see typical_seconds
 
 
@@ -400,9 +402,10 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
           book: Path = BOOK, execute: bool = True) -> BuildResult:
     """Build the book; write the stamp only after a successful full build.
 
-    ``execute`` (default): execute the chapters first (:func:`execute_chapters`): the
-    :data:`ALONE` ones (they time the machine) with nothing beside them, then Sphinx starts
-    and reads the other pages while those chapters execute, :data:`WORKERS` at a time,
+    ``execute`` (default): execute the chapters (:func:`execute_chapters`): the
+    :data:`ALONE` ones (they time the machine) first, with only Sphinx's start-up beside
+    them (it reads no page until they are done), then the others, :data:`WORKERS` at a time,
+    while Sphinx reads the pages,
     longest first; the book's ``cached_outputs`` extension reads them in that order and
     waits for each to be in the cache (``COCHLEA_BOOK_READY``, the folder of
     :data:`READY_NAME`). A failing chapter stops Sphinx and the build. False leaves the
@@ -444,14 +447,11 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                      f"others {WORKERS} at a time while Sphinx reads the pages\n")
             options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo,
                            env=env)
-            first = execute_chapters(book, only=alone, workers=1, clear=True, **options)
-            seconds_run.update(first.seconds)
-            if first.errors:
-                return failed(fh, first.errors)
-            env = dict(env, **{READY_VAR: str(ready)})
+            sphinx_env = dict(env, **{READY_VAR: str(ready)})
         fh.write("$ " + " ".join(cmd) + "\n")
-        with subprocess.Popen(cmd, cwd=book.parent, env=env, stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, text=True, errors="replace") as proc:
+        with subprocess.Popen(cmd, cwd=book.parent, env=sphinx_env if execute else env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              errors="replace") as proc:
             assert proc.stdout is not None
 
             def pump():
@@ -478,14 +478,22 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                 watchdog.start()
             try:
                 if execute:
-                    second = execute_chapters(book, only=parallel, workers=WORKERS,
-                                              clear=False, ready=ready, **options)
-                    seconds_run.update(second.seconds)
-                    if second.errors:
+                    # Sphinx starts up meanwhile (one core, while the timing chapter's kernel
+                    # starts) and waits for GO_NAME before it reads a page
+                    first = execute_chapters(book, only=alone, workers=1, clear=True,
+                                             **options)
+                    seconds_run.update(first.seconds)
+                    if not first.errors:
+                        (ready / GO_NAME).touch()
+                        second = execute_chapters(book, only=parallel, workers=WORKERS,
+                                                  clear=False, ready=ready, **options)
+                        seconds_run.update(second.seconds)
+                    errors = first.errors or second.errors
+                    if errors:
                         proc.kill()
                         reader.join()
                         proc.wait()
-                        return failed(fh, second.errors)
+                        return failed(fh, errors)
                     fh.write(f"chapters executed in {first.wall + second.wall:.1f} s\n")
                 reader.join()
             finally:

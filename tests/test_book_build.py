@@ -196,6 +196,8 @@ def _fake_waiting_jupyter_book(tmp_path: Path, page: str) -> Path:
     script = tmp_path / "jupyter-book"
     script.write_text("#!/bin/sh\n"
                       f'cat "${book_build.READY_VAR}/{book_build.ORDER_NAME}"\n'
+                      f'while [ ! -e "${book_build.READY_VAR}/{book_build.GO_NAME}" ]; do\n'
+                      "  sleep 0.05\ndone\necho go\n"
                       f'while [ ! -e "${book_build.READY_VAR}/{page}" ]; do\n'
                       f'  [ -e "${book_build.READY_VAR}/{page}.failed" ] && exit 3\n'
                       "  sleep 0.05\ndone\necho read\nexit 0\n")
@@ -205,8 +207,8 @@ def _fake_waiting_jupyter_book(tmp_path: Path, page: str) -> Path:
 
 def test_sphinx_reads_while_the_chapters_execute_after_the_timing_chapter(tmp_path,
                                                                           monkeypatch):
-    """The timing chapter runs alone first; then Sphinx starts, told the order in which the
-    others execute, and reads each once it is in the cache."""
+    """The timing chapter runs first, with only Sphinx's start-up beside it; then Sphinx,
+    told the order in which the others execute, reads each once it is in the cache."""
     book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "y = 2", "performance": "z = 3"})
     (book / "_config.yml").write_text("title: t\n")
     monkeypatch.setattr(book_build, "jupyter_book",
@@ -215,7 +217,9 @@ def test_sphinx_reads_while_the_chapters_execute_after_the_timing_chapter(tmp_pa
     log = result.log.read_text()
     assert result.returncode == 0, log
     assert set(result.executed) == {"intro", "two", "performance"}
-    assert log.index("performance: executed") < log.index("$ ") < log.index("\nread\n")
+    # Sphinx starts at once, reads nothing before the timing chapter is done
+    assert log.index("$ ") < log.index("performance: executed") < log.index("\ngo\n")
+    assert log.index("\ngo\n") < log.index("\nread\n")
     order = (book / "_build" / book_build.READY_NAME / book_build.ORDER_NAME).read_text()
     assert order.split() == ["intro", "two"] or order.split() == ["two", "intro"]
 
@@ -244,6 +248,7 @@ def cached_outputs(monkeypatch, tmp_path):
     ready = tmp_path / "ready"
     ready.mkdir()
     (ready / "order").write_text("wfe\nintro\n")
+    (ready / "go").touch()
     monkeypatch.setenv(module.READY_VAR, str(ready))
     assert module.READY_VAR == book_build.READY_VAR
     return module, ready
@@ -287,3 +292,14 @@ def test_a_fresh_clone_orders_the_chapters_by_their_typical_times(tmp_path):
     assert book_build._execution_order(list(paths), {}, paths, typical) == (
         ["intro", "long"], ["performance"])
     assert set(book_build.notebook_paths()) <= set(book_build.typical_seconds())
+
+
+def test_nothing_is_read_before_the_timing_chapters_are_done(cached_outputs, monkeypatch):
+    from sphinx.errors import ExtensionError
+
+    module, ready = cached_outputs
+    (ready / "go").unlink()
+    monkeypatch.setattr(module, "WAIT", 0.2)
+    with pytest.raises(ExtensionError, match="the end of the chapters that time the machine "
+                                             "did not come within"):
+        module._read_in_execution_order(None, None, ["api", "wfe"])

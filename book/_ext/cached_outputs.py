@@ -5,11 +5,12 @@ The book is executed into MyST-NB's cache by ``tests/book_build.py``, and
 
 **Waiting for the chapters.** ``book_build`` starts Sphinx while most chapters still execute,
 with ``COCHLEA_BOOK_READY`` naming a folder that holds ``order`` (those chapters, in the
-order they are executed) and, for each chapter, ``<page>`` once it is in the cache or
-``<page>.failed``. Then this extension reads the other pages first and those chapters in
-that order, and before reading each waits for its file (an ``ExtensionError`` if it failed,
-or if it has not come within ``WAIT`` seconds). Without the variable (a plain
-``jupyter-book build book``) nothing waits.
+order they are executed), ``go`` once the chapters that time the machine are done (nothing
+is read before: Sphinx only starts up beside them) and, for each chapter, ``<page>`` once it
+is in the cache or ``<page>.failed``. Then this extension reads the other pages first and
+those chapters in that order, and before reading each waits for its file (an
+``ExtensionError`` if it failed, or if it has not come within ``WAIT`` seconds). Without the
+variable (a plain ``jupyter-book build book``) nothing waits.
 
 **The executed notebooks.** In cache mode MyST-NB 1.4 renders the cached outputs but writes
 the notebook it *read* (no outputs) to ``_build/jupyter_execute/<page>.ipynb``, the file
@@ -39,10 +40,19 @@ def _order(folder: Path) -> list[str]:
     return (folder / "order").read_text(encoding="utf-8").split()
 
 
+def _wait_for(path: Path, what: str) -> None:
+    t0 = time.monotonic()
+    while not path.exists():
+        if time.monotonic() - t0 > WAIT:
+            raise ExtensionError(f"{what} did not come within {WAIT:.0f} s")
+        time.sleep(0.05)
+
+
 def _read_in_execution_order(app, env, docnames):
     folder = _ready()
     if folder is None:
         return
+    _wait_for(folder / "go", "the end of the chapters that time the machine")
     order = [d for d in _order(folder) if d in docnames]
     rest = [d for d in docnames if d not in order]
     docnames[:] = rest + order
