@@ -44,6 +44,7 @@ one line per executed chapter. The exit status is the build's.
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import re
 import shutil
@@ -76,6 +77,7 @@ READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) 
 ORDER_NAME = "order"            # ... and the order in which the chapters are executed
 GO_NAME = "go"                  # ... and, once the ALONE chapters are done, this file
 TYPICAL = Path(__file__).with_name("chapter_seconds.json")   # see typical_seconds
+SPAWN = multiprocessing.get_context("spawn")  # the chapters' worker processes
 
 
 # ---- the table of contents ------------------------------------------------------------
@@ -313,7 +315,10 @@ def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int 
     for run, n in runs:
         if not run:
             continue
-        with ProcessPoolExecutor(max_workers=max(1, min(n, len(run))), **init) as pool:
+        # spawned, not forked: this process runs threads (the log's pump of Sphinx's output,
+        # see build), and a fork taken while one of them holds a lock deadlocks the child
+        with ProcessPoolExecutor(max_workers=max(1, min(n, len(run))), mp_context=SPAWN,
+                                 **init) as pool:
             futures = [pool.submit(_execute_one, str(paths[p]), cwd, timeout) for p in run]
             for future in as_completed(futures):
                 collect(future)
