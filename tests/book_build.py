@@ -501,6 +501,9 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                         return failed(fh, errors)
                     fh.write(f"chapters executed in {first.wall + second.wall:.1f} s\n")
                 reader.join()
+            except BaseException:     # a broken worker pool, Ctrl-C: Sphinx would wait on
+                proc.kill()           # for the chapters, and this for Sphinx
+                raise
             finally:
                 returncode = proc.wait()
                 if watchdog is not None:

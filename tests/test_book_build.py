@@ -303,3 +303,25 @@ def test_nothing_is_read_before_the_timing_chapters_are_done(cached_outputs, mon
     with pytest.raises(ExtensionError, match="the end of the chapters that time the machine "
                                              "did not come within"):
         module._read_in_execution_order(None, None, ["api", "wfe"])
+
+
+def test_an_error_in_the_build_itself_stops_sphinx_instead_of_waiting(tmp_path, monkeypatch):
+    """A broken worker pool (say) while Sphinx waits for the chapters: Sphinx is killed and
+    the error raised, rather than both waiting for each other."""
+    book = _chapter_book(tmp_path, {"intro": "x = 1", "performance": "z = 3"})
+    (book / "_config.yml").write_text("title: t\n")
+    monkeypatch.setattr(book_build, "jupyter_book",
+                        lambda: _fake_waiting_jupyter_book(tmp_path, "never"))
+    real = book_build.execute_chapters
+
+    def broken(*args, only=None, **kwargs):
+        if only and "intro" in only:
+            raise RuntimeError("a process in the pool was terminated abruptly")
+        return real(*args, only=only, **kwargs)
+
+    monkeypatch.setattr(book_build, "execute_chapters", broken)
+    started = time.monotonic()
+    with pytest.raises(RuntimeError, match="terminated abruptly"):
+        book_build.build(echo=False, book=book, timeout=120)
+    # not a timing of the build: without the kill, only the 120-s watchdog would end it
+    assert time.monotonic() - started < 60
