@@ -40,9 +40,14 @@ def _order(folder: Path) -> list[str]:
     return (folder / "order").read_text(encoding="utf-8").split()
 
 
-def _wait_for(path: Path, what: str) -> None:
+def _wait_for(path: Path, what: str, failed: Path | None = None) -> None:
+    """Wait until ``path`` exists; ``ExtensionError`` if ``failed`` does first (with its
+    text) or after ``WAIT`` seconds."""
     t0 = time.monotonic()
     while not path.exists():
+        if failed is not None and failed.exists():
+            raise ExtensionError(f"{what} failed to execute:\n"
+                                 + failed.read_text(encoding="utf-8"))
         if time.monotonic() - t0 > WAIT:
             raise ExtensionError(f"{what} did not come within {WAIT:.0f} s")
         time.sleep(0.05)
@@ -62,15 +67,7 @@ def _wait_for_chapter(app, docname, source):
     folder = _ready()
     if folder is None or docname not in _order(folder):
         return
-    t0 = time.monotonic()
-    while not (folder / docname).exists():
-        failed = folder / f"{docname}.failed"
-        if failed.exists():
-            raise ExtensionError(f"chapter {docname} failed to execute:\n"
-                                 + failed.read_text(encoding="utf-8"))
-        if time.monotonic() - t0 > WAIT:
-            raise ExtensionError(f"chapter {docname} was not executed within {WAIT:.0f} s")
-        time.sleep(0.05)
+    _wait_for(folder / docname, f"chapter {docname}", folder / f"{docname}.failed")
 
 
 def _cache_path(app) -> Path:
