@@ -229,7 +229,7 @@ def sections_case(sections=SECTIONS, repeat: int = 3, nx: int = 512) -> list[dic
         row["modes"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="modes"),
                                reps, warmup=mesh.n_face <= 1000)
         seg = segments.segment_stiffness(MODEL, FREQUENCY, mesh)
-        row["rank"] = ducts.solve_pressure(ducts.duct_segments(seg))[1]
+        row["rank"] = ducts.solve_pressure(ducts.duct_segments(seg)).rank
         if mesh.n_face <= BLOCKS_UP_TO:
             row["blocks"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m,
                                                             method="blocks"), reps)

@@ -17,8 +17,9 @@ same matrix. :func:`system_matrix` gives the assembled sparse matrix for checks.
 
 The same elimination can run in the rigid-duct modes of the face (``method="modes"``,
 :mod:`cochlea.ducts`), where the fluid is diagonal and each Schur complement is diagonal
-plus low rank: ``O(nx n_face r^2)`` with a rank ``r`` well below ``n_face`` on fine
-cross-sections, equal to the block elimination to round-off.
+plus low rank, compressed and then refined against the exact operator:
+``O(nx n_face r^2)`` with a rank ``r`` well below ``n_face`` on fine cross-sections, equal to
+the block elimination to round-off.
 """
 
 from __future__ import annotations
@@ -284,7 +285,8 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     method : str
         ``"blocks"``: the block elimination over the faces (below), ``O(nx n_face^3)``;
         ``"modes"``: the same elimination in the rigid-duct modes of the face, each Schur
-        complement diagonal plus low rank (:mod:`cochlea.ducts`), ``O(nx n_face r^2)``;
+        complement diagonal plus low rank (:mod:`cochlea.ducts`, compressed, then refined
+        to round-off), ``O(nx n_face r^2)``;
         the two agree to round-off. ``"auto"`` (default): ``"modes"`` for faces of more
         than :data:`MODES_FROM` nodes, where it is the faster, else ``"blocks"``.
 
@@ -324,7 +326,7 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     method = _choose(method, mesh)
     ducts.check_memory(mesh, method)
     if method == "modes":
-        pressure = ducts.solve_pressure(ducts.duct_segments(segments))[0]
+        pressure = ducts.solve_pressure(ducts.duct_segments(segments)).pressure
     else:
         pressure = _solve_blocks(segments)
     if not np.all(np.isfinite(pressure)):
@@ -339,9 +341,10 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
 
 
 #: Faces of more nodes than this are solved in duct modes by ``method="auto"``: the
-#: measured crossover (one BLAS thread: on 12 x 6, 91 nodes, the two take about the same
-#: time; on 16 x 8, 153 nodes, the duct modes about half the block elimination's).
-MODES_FROM = 120
+#: measured crossover (one BLAS thread, 512 segments: on 10 x 5, 66 nodes, the block
+#: elimination takes 0.15 s and the duct modes 0.27 s; on 12 x 6, 91 nodes, 0.35 s and
+#: 0.31 s; on 16 x 8, 153 nodes, 1.2 s and 0.44 s).
+MODES_FROM = 80
 
 
 def _choose(method: str, mesh: Mesh) -> str:

@@ -79,11 +79,72 @@ def test_duct_segments_are_the_segments_in_duct_modes(small_segments):
 
 def test_zero_tolerance_keeps_every_direction(small_segments, small_result):
     ds = ducts.duct_segments(small_segments)
-    p, rank = ducts.solve_pressure(ds, tolerance=0.0)
-    assert rank <= SMALL.n_face
-    assert _rel(p, small_result.pressure) < 1e-11
-    p15, rank15 = ducts.solve_pressure(ds)
-    assert rank15 <= rank
+    full = ducts.solve_pressure(ds, tolerance=0.0)
+    assert full.rank <= SMALL.n_face
+    assert _rel(full.pressure, small_result.pressure) < 1e-11
+    # nothing dropped: the elimination is exact, its first correction already round-off
+    assert full.corrections[0] < 1e-11 and full.steps <= 3
+    default = ducts.solve_pressure(ds)
+    assert default.rank <= full.rank
+    assert _rel(default.pressure, small_result.pressure) < 1e-11
+
+
+def test_kronecker_rows_equal_the_dense_bm_rows():
+    mesh = Mesh(nx=8, ny_bm=4, ny_rest=3, nz=5)
+    b = ducts.duct_basis(PAPER, mesh)
+    rows, e = ducts._Rows(b), b.bm_rows
+    rng = np.random.default_rng(1)
+    a = rng.standard_normal((mesh.n_face, 3)) + 1j * rng.standard_normal((mesh.n_face, 3))
+    g = rng.standard_normal((b.n_bm, 3)) + 1j * rng.standard_normal((b.n_bm, 3))
+    f = rng.standard_normal(mesh.n_face) + 1j * rng.standard_normal(mesh.n_face)
+    np.testing.assert_allclose(rows.rows(a), e @ a, rtol=1e-13)
+    np.testing.assert_allclose(rows.cols(g), e.T @ g, rtol=1e-13)
+    np.testing.assert_allclose(rows.gram(f), e @ np.diag(f) @ e.T, rtol=1e-13)
+    np.testing.assert_allclose(rows.faces(a.T), a.T @ e.T, rtol=1e-13)
+    np.testing.assert_allclose(rows.from_faces(g.T), g.T @ e, rtol=1e-13)
+
+
+def test_refinement_operator_is_the_system_matrix_in_duct_modes(small_segments):
+    """The exact operator the refinement's residuals use is ``Phi^T A Phi`` face by face."""
+    ds = ducts.duct_segments(small_segments)
+    mesh = small_segments.mesh
+    phi = np.kron(ds.basis.y_modes, ds.basis.z_modes)
+    rng = np.random.default_rng(2)
+    a = rng.standard_normal((mesh.nx, mesh.n_face)) + 1j * rng.standard_normal(
+        (mesh.nx, mesh.n_face))
+    ref = (fe.system_matrix(small_segments) @ (a @ phi.T).ravel()).reshape(a.shape) @ phi
+    got = ducts._operator(ds, ducts._Rows(ds.basis), a)
+    assert _rel(got, ref) < 1e-12
+
+
+@pytest.mark.parametrize("section", list(SECTIONS))
+def test_default_tolerance_reaches_round_off_in_two_steps(section):
+    """The compressed elimination is a preconditioner: its first correction is about 1e-6
+    of the solution at 1 kHz (observed 1.2e-6 on 8 x 4, 1.3e-6 on 16 x 8) and one more step
+    reaches round-off."""
+    seg = segments.segment_stiffness(PAPER, 1000.0, SECTIONS[section])
+    sol = ducts.solve_pressure(ducts.duct_segments(seg))
+    assert sol.corrections[0] < 1e-5 and sol.steps == 2
+    assert sol.corrections[-1] < 1e-11
+
+
+def test_refinement_that_does_not_converge_says_so(small_segments, monkeypatch):
+    monkeypatch.setattr(ducts, "MAX_STEPS", 2)
+    with pytest.raises(ValueError, match=r"the duct-mode refinement did not converge in 2 "
+                                         r"steps at frequency=1000\.0 Hz \(last correction "
+                                         r"[0-9.e+-]+ of the solution\)"):
+        ducts.solve_pressure(ducts.duct_segments(small_segments), tolerance=1e-4)
+
+
+@pytest.mark.parametrize("corrections, done", [
+    ([], False), ([1e-6], False), ([1e-13], True),        # round-off at once
+    ([1e-5, 2e-10], True),                                # remaining error 4e-15 (geometric)
+    ([1e-3, 1e-6], False),                                # remaining error 1e-9
+    ([1e-12, 8e-13], True),                               # no longer halving at round-off
+    ([1e-6, 9e-7], False),                                # not halving, far from round-off
+])
+def test_refinement_stops_at_round_off(corrections, done):
+    assert ducts._converged(corrections) is done
 
 
 def test_auto_solves_small_faces_by_blocks(small_segments, small_result):
@@ -148,7 +209,7 @@ def _bad_calls(seg):
         (lambda: ducts.duct_segments(PAPER), TypeError, r"seg must be the Segments of"),
         (lambda: ducts.solve_pressure(seg), TypeError, r"ds must be the DuctSegments of"),
         (lambda: ducts.solve_pressure(ds, tolerance=1e-3), ValueError,
-         r"tolerance must be <= 1e-06, got 0\.001"),
+         r"tolerance must be <= 0\.0001, got 0\.001"),
         (lambda: ducts.solve_pressure(ds, tolerance=-1.0), ValueError,
          r"tolerance must be >= 0"),
         (lambda: ds.dense(256), ValueError, r"n must be an integer in \[0, 255\], got 256"),
