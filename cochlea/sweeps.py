@@ -275,12 +275,22 @@ class ExceptionalPoint:
     residual: float
 
 
+#: Least attenuated waves a segment of a fine face (more than ``fe.MODES_FROM`` nodes) gives
+#: the exceptional point's search, by Arnoldi in duct modes (``wfe.analyse(n_waves=...)``):
+#: the merging pair are the two least attenuated there (on the paper's grid the six equal the
+#: dense solution's first six to round-off, a test).
+SEGMENT_WAVES = 6
+
+
 def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float) -> np.ndarray:
-    """Forward wavenumbers of one segment of ``mesh`` centred at ``x``, rad/m."""
+    """Forward wavenumbers of one segment of ``mesh`` centred at ``x``, rad/m: all of them,
+    or on a face of more than ``fe.MODES_FROM`` nodes the :data:`SEGMENT_WAVES` least
+    attenuated."""
     from .segments import segment_stiffness
 
     seg = segment_stiffness(model, frequency, mesh, centres=[x])
-    return wfe.analyse(seg, track=False).k[0]
+    n_waves = SEGMENT_WAVES if mesh.n_face > fe.MODES_FROM else None
+    return wfe.analyse(seg, track=False, n_waves=n_waves).k[0]
 
 
 def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = None,
