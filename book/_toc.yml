@@ -12,6 +12,7 @@ chapters:
   - file: frequency
   - file: beyond
   - file: report
+  - file: convergence
   - file: performance
   - file: api
   - file: bibliography

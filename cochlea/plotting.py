@@ -18,7 +18,7 @@ from .parameters import BoxModel, check_array, check_instance, check_real
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
            "fig7_decomposition", "backward_waves", "readings_response", "cost_growth",
-           "section_growth",
+           "section_growth", "convergence",
            "place_map", "tuning_curves", "best_frequency_map", "tuning_along",
            "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
@@ -591,6 +591,64 @@ def cost_growth(sizes, times, labels, xlabel) -> Figure:
     ax.set_ylabel("median wall time (s)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
+    return fig
+
+
+#: How :func:`convergence` names the quantities of a :class:`cochlea.convergence.Convergence`.
+CONVERGENCE_LABELS = {"peak_place": "peak place", "peak_level": "peak level",
+                      "damping_threshold": "damping threshold", "added_mass": "added mass"}
+
+
+def convergence(studies) -> Figure:
+    """The successive changes of each result under refinement, one panel per study.
+
+    ``studies``: a list of :class:`cochlea.convergence.Convergence`. Each quantity ``q`` is
+    drawn as ``|q_(i+1) - q_i| / |q_f|`` (``q_f`` on the finest mesh) against the finer
+    mesh's element size relative to the coarsest (1/2, 1/4, ...), log-log, with a dashed
+    line of slope 2 (the linear elements' order) for reference; a quantity that does not
+    change (the added mass along x) is left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cochlea import Mesh
+    >>> from cochlea.convergence import Convergence
+    >>> q = np.array([1.0, 1.25, 1.3125])                       # differences 1/4, 1/16
+    >>> c = Convergence(meshes=tuple(Mesh(n) for n in (64, 128, 256)), refined="x",
+    ...                 peak_place=q, peak_level=q, damping_threshold=q,
+    ...                 added_mass=np.ones(3), added_mass_exact=1.0, orders={}, richardson={})
+    >>> fig = convergence([c])
+    >>> len(fig.axes), len(fig.axes[0].lines)                   # three quantities + slope 2
+    (1, 4)
+    """
+    from .convergence import Convergence
+
+    if not isinstance(studies, list | tuple) or not studies:
+        raise TypeError(f"studies must be a non-empty list of Convergence, got {studies!r}"[:300])
+    for i, c in enumerate(studies):
+        check_instance(f"studies[{i}]", c, Convergence, "a cochlea.convergence.Convergence")
+    fig = Figure(figsize=(4.2 * len(studies), 3.8), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(studies), sharey=True))
+    for ax, c in zip(axes, studies, strict=True):
+        h = 0.5 ** np.arange(1, len(c.meshes))
+        for i, (name, label) in enumerate(CONVERGENCE_LABELS.items()):
+            q = getattr(c, name)
+            d = np.abs(np.diff(q)) / abs(q[-1])
+            if not np.any(d > 0):
+                continue
+            ax.loglog(h, d, "o-", color=PALETTE[i % len(PALETTE)], label=label)
+        ref = ax.get_lines()[0].get_ydata()[0] if ax.get_lines() else 1.0
+        ax.loglog(h, ref * (h / h[0]) ** 2, "--", color="0.5", lw=1, label="slope 2")
+        what = "cross-section (y, z)" if c.refined == "section" else "segments (x)"
+        ax.set_title(f"refining the {what}", fontsize=10)
+        ax.set_xlabel("element size / the coarsest mesh's")
+        ax.set_xticks(h, [f"1/{round(1 / v)}" for v in h])
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.grid(alpha=0.3, which="both")
+        ax.invert_xaxis()
+    axes[0].set_ylabel("relative change from the coarser mesh")
+    richest = max(axes, key=lambda a: len(a.get_lines()))      # every quantity's line
+    richest.legend(fontsize=8)
     return fig
 
 

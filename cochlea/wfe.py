@@ -51,6 +51,7 @@ methods give the same eigen-pairs (tested to 1e-10 and better), and ``method="de
 
 from __future__ import annotations
 
+import numbers
 import os
 import warnings
 from concurrent.futures import ThreadPoolExecutor
@@ -549,7 +550,7 @@ def _all_by_continuation(seg: Segments):
     return (*_to_nodes(seg, ds, nu, np.swapaxes(rows, 1, 2)), dense)
 
 
-def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
+def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex | None = None):
     """Eigen-pairs of ``n_waves`` least attenuated waves of every segment, by Arnoldi.
 
     In the rigid-duct modes of the face (:mod:`cochlea.ducts`), the half-size pencil
@@ -562,6 +563,9 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
     the smallest ``|k|``); of ``2 n_waves + 4`` such candidates the ``n_waves`` of smallest
     ``|Im k|`` are kept and refined by Rayleigh quotient iteration (below).
     ``follow=False``: so in every segment. ``follow=True``: so in the first segment only;
+    ``near``: the eigenvalues of largest modulus of ``(2 s + nu0 c)^-1 c`` instead, the pairs
+    nearest ``nu0 = -4 sin^2(near Delta/2)`` (``nu = nu0 - 1/theta``), of which the
+    ``n_waves`` with ``k`` nearest ``near`` are kept.
     each wave is then followed from segment to segment by Rayleigh quotient iteration,
     started from its eigen-pair in the segment before (the pencil is complex symmetric, so
     its left eigenvectors are the right ones transposed and the quotient ``nu = -x^T 2 s x /
@@ -582,6 +586,7 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
     v0 = np.ones(nf, dtype=complex)
     dinv = 1 / d
     p_fac = dinv[:, None] * et
+    nu0 = None if near is None else -4 * np.sin(near * delta / 2) ** 2
     ep = e @ p_fac
     nb = len(e)
     for n in range(n_seg):
@@ -589,17 +594,25 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool):
         if follow and n > 0:
             nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, nu[n - 1], phi[n - 1])
             continue
-        mk = np.linalg.solve(np.eye(nb) + g @ ep, g)
+        if near is None:
+            mk = np.linalg.solve(np.eye(nb) + g @ ep, g)
+            dn, pn, gn = dinv, p_fac, g
+        else:                                 # (2 s + nu0 c) = diag(d + nu0 lr) + E^T gn E
+            dn = 1 / (d + nu0 * lr)
+            pn = dn[:, None] * et
+            gn = g + nu0 * c
+            mk = np.linalg.solve(np.eye(nb) + gn @ (e @ pn), gn)
 
-        def op(v, c=c, mk=mk):
-            t = dinv * (lr * v + et @ (c @ (e @ v)))
-            return t - p_fac @ (mk @ (e @ t))
+        def op(v, c=c, mk=mk, dn=dn, pn=pn):
+            t = dn * (lr * v + et @ (c @ (e @ v)))
+            return t - pn @ (mk @ (e @ t))
 
         theta, vec = eigs(LinearOperator((nf, nf), matvec=op, dtype=complex), k=n_cand,
                           which="LM", v0=v0, ncv=ncv, tol=0)
-        mu = -1 / theta
+        mu = -1 / theta if near is None else nu0 - 1 / theta
         k = 1j * _forward_lambda(mu)[1] / delta
-        keep = np.argsort(np.abs(k.imag), kind="stable")[:n_waves]
+        keep = np.argsort(np.abs(k.imag) if near is None else np.abs(k - near),
+                          kind="stable")[:n_waves]
         # Ritz pairs to about 1e-9; a Rayleigh quotient step or two makes them round-off
         nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, mu[keep], vec[:, keep])
         v0 = vec[:, keep].sum(axis=1)
@@ -657,7 +670,8 @@ def _track(phi, qf, qb, norm, order0, phi_b=None):
 
 def analyse(model: BoxModel | Segments, frequency: float | None = None,
             mesh: Mesh | None = None, *, track: bool = True,
-            n_waves: int | None = None, method: str = "auto") -> Waves:
+            n_waves: int | None = None, near: complex | None = None,
+            method: str = "auto") -> Waves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
     Call it as ``analyse(seg)`` with the :class:`~cochlea.segments.Segments` that
@@ -689,6 +703,13 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
         segment, each followed to the next segment by Rayleigh quotient iteration from its
         eigen-pair there (so the segments should be neighbours, as the mesh's own are);
         without, each segment's own ``m`` least attenuated, ordered by ``Im k``.
+    near : complex, optional
+        Only with ``n_waves``: instead of the least attenuated, the ``m`` waves whose ``k``
+        lies nearest ``near`` (rad/m, finite; ``Im k < 0`` for a forward wave), by the same
+        Arnoldi shifted to ``nu(near) = -4 sin^2(near Delta / 2)``, ordered by their distance
+        from it (with ``track``: in the first segment, then followed). For a strongly
+        attenuated wave, such as the slow wave apical of its peak, which is not among the
+        least attenuated.
     method : str
         How all the waves (``n_waves=None``) are computed: ``"dense"``, LAPACK ``zgeev`` on
         every segment; ``"continuation"``, ``zgeev`` on the first segment and Rayleigh
@@ -732,6 +753,14 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
         raise ValueError(f"method must be 'auto', 'dense' or 'continuation', got {method!r}")
     if n_waves is not None and method != "auto":
         raise ValueError(f"method={method!r} is for all the waves: with n_waves only 'auto'")
+    if near is not None:
+        if n_waves is None:
+            raise ValueError("near is for n_waves: give n_waves=m for the m waves nearest it")
+        if isinstance(near, bool | np.bool_) or not isinstance(near, numbers.Number) or \
+                not np.isfinite(complex(near)):
+            raise (TypeError if not isinstance(near, numbers.Number) else ValueError)(
+                f"near must be a finite complex wavenumber (rad/m), got {near!r}")
+        near = complex(near)
     if method == "auto":
         method = "continuation" if segments.n >= _CONTINUE_FROM else "dense"
     delta = segments.mesh.spacing(segments.model)
@@ -749,10 +778,9 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
                                                 what, marginal)
     else:
         _check_mirror(segments)
-        k, lam, phi, qf, qb, norm = _from_pairs(*_least_attenuated(segments, n_waves, track),
-                                                delta,
-                                                what, marginal)
-    order0 = np.argsort(-k[0].imag, kind="stable")
+        k, lam, phi, qf, qb, norm = _from_pairs(
+            *_least_attenuated(segments, n_waves, track, near), delta, what, marginal)
+    order0 = np.argsort(-k[0].imag if near is None else np.abs(k[0] - near), kind="stable")
     if track and n_waves is not None:
         order = np.broadcast_to(order0, k.shape)      # each column followed already
     elif track:

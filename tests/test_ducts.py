@@ -231,23 +231,7 @@ def test_bad_input_names_the_argument(small_segments, case):
         call()
 
 
-# ---- convergence in the cross-section -----------------------------------------------------
-@pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
-def test_section_convergence_of_the_added_mass():
-    c = quantities.section_convergence(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2), (4, 4, 4)), nx=64)
-    assert c.n_face.tolist() == [6, 15, 45]
-    err = np.abs(c.added_mass - c.added_mass_exact)
-    # linear elements converge to the exact 3D series from below (the grid is stiffer than
-    # the fluid: less added mass), each halving cutting the error (observed 0.20, 0.076, 0.028)
-    assert np.all(c.added_mass < c.added_mass_exact) and np.all(np.diff(err) < 0)
-    # order between 1 and 2 (the BM's edge at y = B is a corner of the pressure; observed 1.4)
-    assert 1.0 < c.orders["added_mass"][0] < 2.2
-    # the order-2 extrapolation lies closer to the exact value than the finest grid
-    assert abs(c.richardson["added_mass"] - c.added_mass_exact) < err[-1]
-    assert c.peak_place.shape == c.peak_level.shape == (3,)
-    assert set(c.orders) == set(c.richardson) == {"peak_place", "peak_level", "added_mass"}
-
-
+# ---- cost growth fit -----------------------------------------------------------------------
 def test_growth_exponent_of_a_power_law():
     assert quantities.growth_exponent([45, 153, 561], [2.0 * n**1.5 for n in (45, 153, 561)]) \
         == pytest.approx(1.5, rel=1e-12)                            # exact data: round-off
@@ -256,13 +240,8 @@ def test_growth_exponent_of_a_power_law():
 @pytest.mark.parametrize("call, pattern", [
     (lambda: quantities.growth_exponent([1, 1], [1, 2]), r"at least two distinct n"),
     (lambda: quantities.growth_exponent([1, 2], [1, -2]), r"positive"),
-    (lambda: quantities.section_convergence(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2))),
-     r"sections must be at least three \(ny_bm, ny_rest, nz\) triples"),
-    (lambda: quantities.section_convergence(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2), (3, 3, 3))),
-     r"sections must each be twice as fine as the one before"),
-    (lambda: quantities.section_convergence(PAPER, 1000.0, nx=1), r"nx must be an integer >= 2"),
 ])
-def test_convergence_bad_input(call, pattern):
+def test_growth_exponent_bad_input(call, pattern):
     with pytest.raises(ValueError, match=pattern):
         call()
 
