@@ -37,6 +37,7 @@ from cochlea import (
     BoxModel,
     Mesh,
     chambers,
+    convergence,
     coupled,
     decomposition,
     ducts,
@@ -255,6 +256,31 @@ def wfe_sections_case(sections=((8, 8, 8), (16, 16, 16)), n_waves: int = 10,
     return rows
 
 
+def convergence_case(sections=SECTIONS, nx: int = 512) -> dict:
+    """:func:`cochlea.convergence.across_sections` of the book's FE reading on ``sections``
+    (the book's convergence chapter stops at 32 x 16; this adds 64 x 32), with its wall
+    time."""
+    t0 = time.perf_counter()
+    c = convergence.across_sections(MODEL, FREQUENCY, sections, nx=nx)
+    return {"wall_s": time.perf_counter() - t0, "sections": [list(s) for s in sections],
+            "labels": c.labels(), "n_face": c.n_face.tolist(),
+            **{name: getattr(c, name).tolist() for name in c.QUANTITIES},
+            "added_mass_exact": c.added_mass_exact,
+            "orders": {k: v.tolist() for k, v in c.orders.items()},
+            "richardson": c.richardson}
+
+
+def _print_convergence(r: dict) -> None:
+    print(f"\nconvergence across the section ({r['wall_s']:.1f} s):")
+    print(f"{'section':>8s} {'peak mm':>9s} {'level dB':>9s} {'zeta':>8s} {'added mass':>11s}")
+    for i, label in enumerate(r["labels"]):
+        print(f"{label:>8s} {r['peak_place'][i] * 1e3:9.3f} {r['peak_level'][i]:9.3f} "
+              f"{r['damping_threshold'][i]:8.4f} {r['added_mass'][i]:11.4f}")
+    o, rich = r["orders"], r["richardson"]
+    for name in ("peak_place", "peak_level", "damping_threshold", "added_mass"):
+        print(f"  {name}: orders {[round(v, 2) for v in o[name]]}, Richardson {rich[name]:.6g}")
+
+
 def sweeps_case(n_frequencies: int = 256, n_serial: int = 16, kind: str = "dask") -> dict:
     """Sweeps on the paper's mesh: the serial overhead, and 1 vs 2 workers of ``kind``.
 
@@ -333,8 +359,12 @@ def main(argv=None) -> int:
     for r in fine:
         print(f"wfe.analyse(n_waves={r['n_waves']}) on {r['section']}: {r['wall_s']:.2f} s "
               f"wall, {r['cpu_s']:.2f} s CPU")
+    conv = convergence_case(chosen) if len(chosen) >= 3 else None
+    if conv is not None:
+        _print_convergence(conv)
     results = {"sections": rows, "sections_fit": {"n_face": n_face, "seconds": seconds,
-                                                  "exponent": exponent}, "wfe_sections": fine}
+                                                  "exponent": exponent}, "wfe_sections": fine,
+               "convergence": conv}
     if args.sections_only:
         out = Path(__file__).with_name("results_sections.json")
         out.write_text(json.dumps(results, indent=1))

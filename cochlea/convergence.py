@@ -8,8 +8,8 @@ limit is known (:func:`cochlea.dispersion.added_mass_exact`). :func:`across_sect
 computes them on cross-sections each twice as fine as the one before in y and z, at a fixed
 ``nx``; :func:`along_x` on meshes each with twice the segments, at a fixed cross-section.
 The slow wave's largest ``Re k`` lies where the wave is strongly attenuated, apical of the
-peak; :func:`slow_wave_window` follows it there on any mesh from a coarser mesh's wave
-(the along-x study of it is :func:`cochlea.quantities.re_k_convergence`).
+peak; along x it is :func:`cochlea.quantities.re_k_convergence`, across the section the
+convergence chapter follows the slow wave from the base with ``wfe.analyse(n_waves=3)``.
 
 For a quantity ``q_i`` on the ``i``-th mesh the observed orders are
 ``log2(|q_i - q_{i-1}| / |q_{i+1} - q_i|)`` and the Richardson estimate of the limit from the
@@ -23,9 +23,11 @@ path), so that 32 x 16 takes a few seconds.
 
 Examples
 --------
->>> x = np.linspace(0.0, 1.0, 11)
->>> [round(v, 6) for v in re_k_maximum(x, 5.0 - (x - 0.43) ** 2 - 1j)]   # exact: a parabola
-[0.43, 5.0]
+>>> from cochlea import BoxModel
+>>> along_x(BoxModel(bm_mass=0.2), 1000.0, nxs=(512, 1024))
+Traceback (most recent call last):
+...
+ValueError: nxs must be at least three integers, each twice the one before, got (512, 1024)
 """
 
 from __future__ import annotations
@@ -38,17 +40,9 @@ from . import fe, sweeps, wfe
 from .dispersion import added_mass_exact
 from .mesh import Mesh
 from .parameters import BoxModel, _freeze, _seal, check_frequency, check_instance, check_integer
-from .segments import added_mass, segment_stiffness
+from .segments import added_mass
 
-__all__ = ["Convergence", "across_sections", "along_x", "slow_wave_window", "re_k_maximum",
-           "WINDOW", "WINDOW_WAVES"]
-
-#: Half-width of the window around the coarser mesh's largest ``Re k`` in which a finer mesh's
-#: slow wave is followed, m (the maximum moves by less than 0.2 mm from 8 x 4 to 32 x 16).
-WINDOW = 1.5e-3
-#: Waves nearest the guide followed in a window on a fine face (the slow wave among them).
-WINDOW_WAVES = 3
-
+__all__ = ["Convergence", "across_sections", "along_x"]
 
 @dataclass(frozen=True)
 class Convergence:
@@ -115,71 +109,6 @@ def _orders(q: np.ndarray) -> np.ndarray:
     d = np.abs(np.diff(q))
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.log2(d[:-1] / d[1:])
-
-
-def re_k_maximum(x, k) -> tuple[float, float]:
-    """Place (m) and value (rad/m) of the largest ``Re k`` of a wave ``k`` at ``x``: a
-    parabola through the largest sample and its neighbours (``RuntimeError`` at an end).
-
-    Examples
-    --------
-    >>> re_k_maximum([0.0, 1.0, 2.0, 3.0], [1.0, 3.0, 2.0, 0.0])
-    (1.1666666666666667, 3.0416666666666665)
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(k).real
-    if x.ndim != 1 or y.shape != x.shape or len(x) < 3:
-        raise ValueError(f"x and k must be 1D arrays of one length >= 3, got shapes {x.shape} "
-                         f"and {np.shape(k)}")
-    i = int(np.argmax(y))
-    if i in (0, len(y) - 1):
-        raise RuntimeError(f"the largest Re k lies at an end of {x[0]:.4g}-{x[-1]:.4g} m")
-    y0, y1, y2 = y[i - 1:i + 2]
-    shift = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
-    return float(x[i] + shift * (x[i + 1] - x[i])), float(y1 - 0.25 * (y0 - y2) * shift)
-
-
-def slow_wave_window(model: BoxModel, frequency: float, mesh: Mesh, guide):
-    """The slow wave's ``(x, k)`` (m, rad/m) on ``mesh``'s own segments around its largest
-    ``Re k``.
-
-    Started :data:`WINDOW` basal of the largest ``Re k`` of ``guide`` (``(x, k)`` of a coarser
-    mesh), on the column nearest the guide there, and followed apically in runs of
-    ``2 WINDOW`` (each run started from the last one's wavenumber) until the largest ``Re k``
-    lies at least three segments inside (or the run reaches the helicotrema): the maximum
-    may move by millimetres from one cross-section to the next. On faces of more than
-    ``fe.MODES_FROM`` nodes the :data:`WINDOW_WAVES` waves nearest the guide are found by
-    Arnoldi (``wfe.analyse(near=...)``), else every wave.
-    """
-    check_instance("model", model, BoxModel)
-    check_instance("mesh", mesh, Mesh)
-    try:
-        gx, gk = (np.asarray(g) for g in guide)
-        if gx.ndim != 1 or gk.shape != gx.shape or len(gx) < 2:
-            raise ValueError
-    except (TypeError, ValueError):
-        raise ValueError("guide must be (x, k): two 1D arrays of one length >= 2 (m, rad/m)") \
-            from None
-    centres = mesh.x_centres(model)
-    i = int(np.searchsorted(centres, gx[int(np.argmax(gk.real))] - WINDOW))
-    run = max(4, int(np.count_nonzero(np.abs(centres - centres[i] - WINDOW) <= WINDOW)))
-    g = np.interp(centres[i], gx, gk.real) + 1j * np.interp(centres[i], gx, gk.imag)
-    xs, ks = [], []
-    while True:
-        part = centres[i:i + run]
-        seg = segment_stiffness(model, frequency, mesh, centres=part)
-        if mesh.n_face > fe.MODES_FROM:      # the waves nearest the guide, by Arnoldi
-            w = wfe.analyse(seg, n_waves=WINDOW_WAVES, near=g)
-        else:
-            w = wfe.analyse(seg)
-        k = w.k[:, int(np.argmin(np.abs(w.k[0] - g)))]
-        xs.append(part)
-        ks.append(k)
-        i += run
-        top = int(np.argmax(np.concatenate(ks).real))
-        if top < sum(map(len, ks)) - 3 or i >= len(centres):
-            return np.concatenate(xs), np.concatenate(ks)
-        g = k[-1]
 
 
 def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) -> Convergence:

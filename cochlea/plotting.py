@@ -18,7 +18,7 @@ from .parameters import BoxModel, check_array, check_instance, check_real
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
            "fig7_decomposition", "backward_waves", "readings_response", "cost_growth",
-           "section_growth", "convergence",
+           "section_growth", "convergence", "slow_wave_sections",
            "place_map", "tuning_curves", "best_frequency_map", "tuning_along",
            "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
@@ -649,6 +649,50 @@ def convergence(studies) -> Figure:
     axes[0].set_ylabel("relative change from the coarser mesh")
     richest = max(axes, key=lambda a: len(a.get_lines()))      # every quantity's line
     richest.legend(fontsize=8)
+    return fig
+
+
+def slow_wave_sections(waves, labels, nyquist: float | None = None,
+                       window=(20e-3, 35e-3)) -> Figure:
+    """The slow wave's ``Re k`` and ``-Im k`` (1/mm) along x on several cross-sections.
+
+    ``waves``: a list of :class:`cochlea.wfe.Waves` (column 0, the slow wave tracked from the
+    base, is drawn); ``labels``: one string each; ``nyquist``: ``pi / Delta`` (rad/m), the
+    largest ``Re k`` the segments represent, drawn dashed on the ``Re k`` panel;
+    ``window``: the x range drawn, m.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, wfe
+    >>> w = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    >>> fig = slow_wave_sections([w], ["2 × 1"], nyquist=np.pi / w.delta)
+    >>> len(fig.axes), len(fig.axes[0].lines)
+    (2, 2)
+    """
+    from .wfe import Waves
+
+    if not isinstance(waves, list | tuple) or not waves:
+        raise TypeError(f"waves must be a non-empty list of Waves, got {waves!r}"[:300])
+    for i, w in enumerate(waves):
+        check_instance(f"waves[{i}]", w, Waves, "the Waves of cochlea.wfe.analyse")
+    labels = _labels("labels", labels, len(waves))
+    fig = Figure(figsize=(8, 3.6), layout="constrained")
+    re_ax, im_ax = fig.subplots(1, 2, sharex=True)
+    for i, (w, label) in enumerate(zip(waves, labels, strict=True)):
+        keep = (w.x >= window[0]) & (w.x <= window[1])
+        x, k = w.x[keep] * 1e3, w.k[keep, 0] * 1e-3
+        colour = PALETTE[(i + 1) % len(PALETTE)]
+        re_ax.plot(x, k.real, color=colour, label=label)
+        im_ax.plot(x, -k.imag, color=colour, label=label)
+    if nyquist is not None:
+        re_ax.axhline(check_real("nyquist", nyquist, 0.0) * 1e-3, ls="--", color="0.5", lw=1,
+                      label=r"$\pi / \Delta$")
+    re_ax.set_ylabel(r"Re $k$ (mm$^{-1}$)")
+    im_ax.set_ylabel(r"$-$Im $k$ (mm$^{-1}$)")
+    for ax in (re_ax, im_ax):
+        ax.set_xlabel("x (mm)")
+        ax.grid(alpha=0.3)
+    re_ax.legend(fontsize=8)
     return fig
 
 

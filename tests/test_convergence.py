@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from models import FE_READING
 
-from cochlea import Mesh, convergence, fe, plotting, segments, wfe
+from cochlea import Mesh, convergence, plotting, segments, wfe
 
 
 @pytest.fixture(scope="module")
@@ -54,29 +54,6 @@ def test_along_x_converges_at_second_order(along):
     assert abs(along.damping_threshold[-1] - along.damping_threshold[0]) < 1e-3
 
 
-@pytest.mark.parametrize("modes_from", [None, 40], ids=["dense", "arnoldi"])
-def test_window_is_the_full_analysis_there(modes_from, monkeypatch):
-    """On the mesh's own segments the windowed slow wave is the full tracked analysis' (by
-    every wave; or by the waves nearest the guide, Arnoldi, as on a face of more than
-    fe.MODES_FROM nodes: here the paper's 45-node face with that threshold lowered to 40)."""
-    mesh = Mesh()
-    full = wfe.analyse(FE_READING, 1000.0, mesh)
-    if modes_from is not None:
-        monkeypatch.setattr(fe, "MODES_FROM", modes_from)
-    x, k = convergence.slow_wave_window(FE_READING, 1000.0, mesh, (full.x, full.k[:, 0]))
-    idx = np.searchsorted(full.x, x)
-    np.testing.assert_allclose(full.x[idx], x, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(k, full.k[idx, 0], rtol=1e-9)
-    assert convergence.re_k_maximum(x, k)[1] == pytest.approx(
-        convergence.re_k_maximum(full.x, full.k[:, 0])[1], rel=1e-9)
-
-
-def test_re_k_maximum_is_parabolic():
-    x = np.linspace(0.0, 1.0, 11)
-    xm, km = convergence.re_k_maximum(x, 5.0 - (x - 0.43) ** 2 - 1j * x)
-    assert xm == pytest.approx(0.43, abs=1e-12) and km == pytest.approx(5.0, abs=1e-12)
-
-
 def test_convergence_figure_has_a_panel_per_study(across, along):
     fig = plotting.convergence([along, across])
     assert len(fig.axes) == 2
@@ -97,14 +74,6 @@ def test_convergence_figure_has_a_panel_per_study(across, along):
      r"nxs must be at least three integers, each twice the one before, got \(512, 1024\)"),
     (lambda: convergence.along_x(FE_READING, 1000.0, (512, 1024, 2048), (4, 4)), ValueError,
      r"section must be an \(ny_bm, ny_rest, nz\) triple"),
-    (lambda: convergence.slow_wave_window(FE_READING, 1000.0, Mesh(), ([0.0], [1.0])),
-     ValueError, r"guide must be \(x, k\)"),
-    (lambda: convergence.slow_wave_window(FE_READING, 1000.0, "mesh", None), TypeError,
-     r"mesh must be a Mesh"),
-    (lambda: convergence.re_k_maximum([0.0, 1.0], [1.0, 2.0]), ValueError,
-     r"x and k must be 1D arrays of one length >= 3"),
-    (lambda: convergence.re_k_maximum([0.0, 1.0, 2.0], [3.0, 2.0, 1.0]), RuntimeError,
-     r"the largest Re k lies at an end"),
     (lambda: plotting.convergence([]), TypeError, r"studies must be a non-empty list"),
     (lambda: plotting.convergence(["c"]), TypeError, r"studies\[0\] must be a"),
 ])
