@@ -42,7 +42,10 @@ from .mesh import Mesh
 from .parameters import BoxModel, _freeze, _seal, check_frequency, check_instance, check_integer
 from .segments import added_mass
 
-__all__ = ["Convergence", "across_sections", "along_x"]
+__all__ = ["Convergence", "across_sections", "along_x", "ORDER"]
+
+#: The linear elements' order, at which the Richardson estimates extrapolate.
+ORDER = 2
 
 @dataclass(frozen=True)
 class Convergence:
@@ -133,7 +136,8 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
         **{name: _seal(v) for name, v in values.items()},
         added_mass_exact=added_mass_exact(model),
         orders={name: _orders(v) for name, v in values.items()},
-        richardson={name: float(v[-1] + (v[-1] - v[-2]) / 3) for name, v in values.items()})
+        richardson={name: float(v[-1] + (v[-1] - v[-2]) / (2**ORDER - 1))
+                    for name, v in values.items()})
 
 
 def across_sections(model: BoxModel, frequency: float = 1000.0,

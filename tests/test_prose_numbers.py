@@ -30,7 +30,8 @@ Everything a reader reads, less what is not written by hand as a number:
 Structural numbers are allowed bare: references to equations, figures, sections, tables
 (``Eq. (8)``, ``Eqs. 23–25``, ``Fig. 5(b)``, ``Table 1``), wave labels (``wave 2``,
 ``waves 2–4``, ``waves 2 to 4``), ``1D``/``3D``, the paper's mesh sizes as inputs
-(``512 × (8 × 4)``, ``8 × 4``, ``16 × 8``, ``256``/``512`` elements, segments or slices),
+(``512 × (8 × 4)``, ``8 × 4``, and the refined cross-sections the book chooses as inputs,
+``16 × 8``, ``32 × 16``, ``64 × 32``; ``256``/``512`` elements, segments or slices),
 numbered-list markers, and software versions (``Python 3.11``). Integers spelled as words
 are words.
 """
@@ -65,7 +66,7 @@ STRUCTURAL = [re.compile(p, re.M) for p in (
     r"(?i:\bwaves?)\s+\d+" + _RANGE,
     r"\b[123]D\b",
     r"\b(?:512|256)\s*[×x]\s*\(\s*8\s*[×x]\s*4\s*\)",
-    r"\b(?:8\s*[×x]\s*4|16\s*[×x]\s*8)\b",
+    r"\b(?:8\s*[×x]\s*4|16\s*[×x]\s*8|32\s*[×x]\s*16|64\s*[×x]\s*32)\b",
     r"\b(?:512|256)[\s-]+(?:longitudinal\s+)?(?:elements?|segments?|slices?)\b",
     r"^\s*\d+\.\s",
     r"\b(?:Python|Jupyter Book|MathJax|Sphinx)\s+\d+(?:\.\d+)*(?:\.x)?",
