@@ -550,6 +550,12 @@ def _all_by_continuation(seg: Segments):
     return (*_to_nodes(seg, ds, nu, np.swapaxes(rows, 1, 2)), dense)
 
 
+#: Arnoldi restarts at most per segment (ARPACK's maxiter): on 8 x 4 to 32 x 16 the
+#: least attenuated waves took 46-89 products (one or two restarts of ``ncv`` = 45-49), the
+#: waves nearest a wavenumber 107-162 (five to eight of ``ncv`` = 21).
+_ARNOLDI_RESTARTS = 100
+
+
 def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex | None = None):
     """Eigen-pairs of ``n_waves`` least attenuated waves of every segment, by Arnoldi.
 
@@ -573,7 +579,7 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
     Returns ``nu (nx, m)``, and the nodal ``phi``, ``D~_LL phi``, ``D~_LR phi``
     (``(nx, n_face, m)``, ``phi`` of unit 2-norm) for :func:`_from_pairs`.
     """
-    from scipy.sparse.linalg import LinearOperator, eigs
+    from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigs
 
     ds, d, lr, e, et = _duct_pencil(seg)
     mesh = seg.mesh
@@ -607,8 +613,17 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
             t = dn * (lr * v + et @ (c @ (e @ v)))
             return t - pn @ (mk @ (e @ t))
 
-        theta, vec = eigs(LinearOperator((nf, nf), matvec=op, dtype=complex), k=n_cand,
-                          which="LM", v0=v0, ncv=ncv, tol=0)
+        try:
+            theta, vec = eigs(LinearOperator((nf, nf), matvec=op, dtype=complex), k=n_cand,
+                              which="LM", v0=v0, ncv=ncv, tol=0, maxiter=_ARNOLDI_RESTARTS)
+        except ArpackNoConvergence:
+            target = "the least attenuated waves" if near is None else \
+                f"the waves nearest near={near!r} rad/m"
+            raise RuntimeError(
+                f"the Arnoldi iteration for {target} did not converge in {_ARNOLDI_RESTARTS} "
+                f"restarts at segment {n} (x = {seg.x[n]!r} m): the candidates may be a "
+                "cluster; ask for more waves (n_waves) or use all the waves (n_waves=None)"
+            ) from None
         mu = -1 / theta if near is None else nu0 - 1 / theta
         k = 1j * _forward_lambda(mu)[1] / delta
         keep = np.argsort(np.abs(k.imag) if near is None else np.abs(k - near),
@@ -624,15 +639,23 @@ def _rayleigh(d, lr, e, et, g, c, nu, phi, steps: int = 8):
     for all the columns of ``phi`` (duct modes, ``(n_face, m)``) at once, from ``nu`` (m,)."""
     nb = len(g)
     x = phi
-    for _ in range(steps):
-        # (2 s + nu c) y = c x, by Woodbury on diag(d + nu lr) + E^T (g + nu c) E
-        rhs = lr[:, None] * x + et @ (c @ (e @ x))
-        dinv = 1 / (d[:, None] + lr[:, None] * nu[None, :])          # (n_face, m)
+    def shifted(rhs, shift):
+        # (2 s + shift c) y = rhs, by Woodbury on diag(d + shift lr) + E^T (g + shift c) E
+        dinv = 1 / (d[:, None] + lr[:, None] * shift[None, :])       # (n_face, m)
         t = dinv * rhs
-        gm = g[None] + nu[:, None, None] * c[None]                   # (m, nb, nb)
+        gm = g[None] + shift[:, None, None] * c[None]                # (m, nb, nb)
         k = np.eye(nb) + gm @ ((e[None] * dinv.T[:, None, :]) @ et)
         z = np.linalg.solve(k, (gm @ (e @ t).T[:, :, None]))[:, :, 0]   # (m, nb)
-        y = t - dinv * (et @ z.T)
+        return t - dinv * (et @ z.T)
+
+    for _ in range(steps):
+        rhs = lr[:, None] * x + et @ (c @ (e @ x))
+        try:
+            y = shifted(rhs, nu)
+        except np.linalg.LinAlgError:
+            # a quotient that is an eigenvalue to round-off can make the capacitance exactly
+            # singular: a shift 1e-13 away gives the same eigenvector (inverse iteration)
+            y = shifted(rhs, nu * (1 + 1e-13))
         y = y / np.linalg.norm(y, axis=0)
         sy = d[:, None] * y + et @ (g @ (e @ y))
         cy = lr[:, None] * y + et @ (c @ (e @ y))

@@ -106,3 +106,25 @@ def test_waves_nearest_a_wavenumber_equal_the_dense_ones():
 def test_near_bad_input(small_segments, kwargs, error, pattern):
     with pytest.raises(error, match=pattern):
         wfe.analyse(small_segments, **kwargs)
+
+
+def test_arnoldi_that_does_not_converge_says_so(monkeypatch):
+    mesh = Mesh()
+    seg = segments.segment_stiffness(FE_READING, 1000.0, mesh,
+                                     centres=mesh.x_centres(FE_READING)[:2])
+    monkeypatch.setattr(wfe, "_ARNOLDI_RESTARTS", 1)        # the paper grid needs about five
+    with pytest.raises(RuntimeError, match=r"the Arnoldi iteration for the waves nearest "
+                                           r"near=\(20000-10000j\) rad/m did not converge in "
+                                           r"1 restarts at segment 0"):
+        wfe.analyse(seg, n_waves=2, near=20e3 - 10e3j)
+
+
+@pytest.mark.parametrize("near", [None, 20e3 - 10e3j])
+def test_few_waves_of_a_face_that_arnoldi_solves_exactly(small_segments, small_waves, near):
+    """On a face of six nodes ARPACK's subspace is the whole face: its Ritz values are exact,
+    and the Rayleigh quotient iteration's first shifted solve is singular to round-off (it
+    then steps 1e-13 aside). The waves are the dense path's (observed 7e-15)."""
+    w = wfe.analyse(small_segments, n_waves=2, near=near)
+    for col in range(2):
+        j = int(np.argmin(np.abs(small_waves.k[0] - w.k[0, col])))
+        np.testing.assert_allclose(w.k[:, col], small_waves.k[:, j], rtol=1e-12)
