@@ -594,6 +594,15 @@ def cost_growth(sizes, times, labels, xlabel) -> Figure:
     return fig
 
 
+def _instances(name: str, items, cls, what: str) -> None:
+    """``TypeError`` unless ``items`` is a non-empty list or tuple of ``cls``."""
+    if not isinstance(items, list | tuple) or not items:
+        raise TypeError(f"{name} must be a non-empty list of {cls.__name__}, got "
+                        f"{items!r}"[:300])
+    for i, item in enumerate(items):
+        check_instance(f"{name}[{i}]", item, cls, what)
+
+
 #: How :func:`convergence` names the quantities of a :class:`cochlea.convergence.Convergence`.
 CONVERGENCE_LABELS = {"peak_place": "peak place", "peak_level": "peak level",
                       "damping_threshold": "damping threshold", "added_mass": "added mass"}
@@ -623,10 +632,7 @@ def convergence(studies) -> Figure:
     """
     from .convergence import Convergence
 
-    if not isinstance(studies, list | tuple) or not studies:
-        raise TypeError(f"studies must be a non-empty list of Convergence, got {studies!r}"[:300])
-    for i, c in enumerate(studies):
-        check_instance(f"studies[{i}]", c, Convergence, "a cochlea.convergence.Convergence")
+    _instances("studies", studies, Convergence, "a cochlea.convergence.Convergence")
     fig = Figure(figsize=(4.2 * len(studies), 3.8), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(studies), sharey=True))
     for ax, c in zip(axes, studies, strict=True):
@@ -671,10 +677,7 @@ def slow_wave_sections(waves, labels, nyquist: float | None = None,
     """
     from .wfe import Waves
 
-    if not isinstance(waves, list | tuple) or not waves:
-        raise TypeError(f"waves must be a non-empty list of Waves, got {waves!r}"[:300])
-    for i, w in enumerate(waves):
-        check_instance(f"waves[{i}]", w, Waves, "the Waves of cochlea.wfe.analyse")
+    _instances("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
     labels = _labels("labels", labels, len(waves))
     fig = Figure(figsize=(8, 3.6), layout="constrained")
     re_ax, im_ax = fig.subplots(1, 2, sharex=True)
@@ -715,10 +718,7 @@ def section_growth(growths, labels) -> Figure:
     """
     from .quantities import CostGrowth
 
-    if not isinstance(growths, list | tuple) or not growths:
-        raise TypeError(f"growths must be a non-empty list of CostGrowth, got {growths!r}"[:300])
-    for i, g in enumerate(growths):
-        check_instance(f"growths[{i}]", g, CostGrowth, "a cochlea.quantities.CostGrowth")
+    _instances("growths", growths, CostGrowth, "a cochlea.quantities.CostGrowth")
     labels = _labels("labels", labels, len(growths))
     fig = Figure(figsize=(6, 4), layout="constrained")
     ax = fig.subplots()

@@ -37,9 +37,11 @@ def test_across_sections_values(across):
     assert across.peak_place[1] * 1e3 == pytest.approx(20.563, abs=2e-3)
     assert across.damping_threshold[1] == pytest.approx(0.1771, abs=2e-4)
     assert across.damping_threshold[2] == pytest.approx(0.1720, abs=2e-4)   # 16 x 8
-    # each halving changes the threshold and the peak place less (observed orders 1.5-1.6)
+    # each halving changes them less, at orders between 1 and 2 (observed 1.30 for the
+    # threshold, 1.42 for the peak place, 1.33 for the added mass: the BM's edge at y = B is
+    # a corner of the pressure)
     for name in ("damping_threshold", "peak_place", "added_mass"):
-        assert 1.0 < across.orders[name][0] < 2.5
+        assert 1.0 < across.orders[name][0] < 2.0
 
 
 def test_along_x_converges_at_second_order(along):
