@@ -29,10 +29,11 @@ def _rel(a, b):
 
 
 def test_modes_equal_blocks_to_round_off(both_solvers):
-    """Two eliminations of one system, each backward stable (the duct-mode one drops only
-    directions below 1e-14 of the Schur complements' inverses): they agree to round-off
-    times the condition of the system, about 1e4 here (the BM-node capacitance matrix of the
-    paper's grid has condition 1.7e4). Observed 1.1e-12 ... 3.8e-12 on 8 x 4 and 16 x 8."""
+    """Two solutions of one system to round-off (the duct-mode one a compressed elimination,
+    refined against the exact operator until its correction is round-off): they agree to
+    round-off times the condition of the system, about 1e4 here (the BM-node capacitance
+    matrix of the paper's grid has condition 1.7e4). Observed 6e-13 ... 1.9e-12 in the
+    pressure on 8 x 4 and 16 x 8, one and two chambers."""
     blocks, modes = both_solvers
     assert _rel(modes.pressure, blocks.pressure) < 3e-11
     assert _rel(modes.v_bm, blocks.v_bm) < 3e-11
@@ -120,7 +121,7 @@ def test_refinement_operator_is_the_system_matrix_in_duct_modes(small_segments):
 @pytest.mark.parametrize("section", list(SECTIONS))
 def test_default_tolerance_reaches_round_off_in_two_steps(section):
     """The compressed elimination is a preconditioner: its first correction is about 1e-6
-    of the solution at 1 kHz (observed 1.2e-6 on 8 x 4, 1.3e-6 on 16 x 8) and one more step
+    of the solution at 1 kHz (observed 7e-7 on 8 x 4, 1.3e-6 on 16 x 8) and one more step
     reaches round-off."""
     seg = segments.segment_stiffness(PAPER, 1000.0, SECTIONS[section])
     sol = ducts.solve_pressure(ducts.duct_segments(seg))
