@@ -488,7 +488,8 @@ class DuctSolution:
 
 
 #: Refinement steps at most. With the default tolerance two steps reached round-off on
-#: 8 x 4 up to 64 x 32 at 1 kHz, and two to five on 16 x 8 from 100 Hz to 10 kHz.
+#: 8 x 4 up to 64 x 32 at 1 kHz, and on 16 x 8 from 100 Hz to 10 kHz (one and two
+#: chambers, damping ratios 0.1 and 0.02).
 MAX_STEPS = 20
 
 
