@@ -36,16 +36,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import fe, sweeps, wfe
+from . import fe, sweeps
 from .dispersion import added_mass_exact
 from .mesh import Mesh
 from .parameters import BoxModel, _freeze, _seal, check_frequency, check_instance, check_integer
 from .segments import added_mass
 
-__all__ = ["Convergence", "across_sections", "along_x", "ORDER"]
+__all__ = ["Convergence", "across_sections", "along_x", "observed_orders", "richardson",
+           "ORDER"]
 
 #: The linear elements' order, at which the Richardson estimates extrapolate.
 ORDER = 2
+
 
 @dataclass(frozen=True)
 class Convergence:
@@ -108,25 +110,43 @@ class Convergence:
         return [f"nx = {m.nx}" for m in self.meshes]
 
 
-def _orders(q: np.ndarray) -> np.ndarray:
-    d = np.abs(np.diff(q))
+def observed_orders(q) -> np.ndarray:
+    """``log2(|q_i - q_(i-1)| / |q_(i+1) - q_i|)`` of values ``q`` on meshes each twice as
+    fine as the one before (``nan`` where ``q`` does not change).
+
+    Examples
+    --------
+    >>> observed_orders([1.0, 1.25, 1.3125])          # differences 1/4, 1/16: order 2
+    array([2.])
+    """
+    d = np.abs(np.diff(np.asarray(q, dtype=float)))
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.log2(d[:-1] / d[1:])
 
 
+def richardson(q) -> float:
+    """The order-:data:`ORDER` Richardson estimate of the limit from the two finest ``q``.
+
+    Examples
+    --------
+    >>> richardson([1.0, 1.25, 1.3125])
+    1.3333333333333333
+    """
+    q = np.asarray(q, dtype=float)
+    return float(q[-1] + (q[-1] - q[-2]) / (2**ORDER - 1))
+
+
 def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) -> Convergence:
     peaks, zeta = [], []
-    # the double eigenvalue on the coarsest mesh is started where its waves 1 and 2 come
-    # closest, each finer mesh's continued from the mesh before
-    w = wfe.analyse(model, frequency, meshes[0])
-    n = int(np.argmin(np.abs(w.k[:, 0] - w.k[:, 1])))
-    start = (float(w.x[n]), model.damping_ratio, complex(w.k[n, 0]), complex(w.k[n, 1]))
+    # the double eigenvalue on the coarsest mesh is started where its tracked waves 1 and 2
+    # come closest (exceptional_point's default), each finer mesh's from the mesh before
+    start = None
     for mesh in meshes:
         res = fe.solve(model, frequency, mesh)
         peaks.append(fe.peak(res.x, res.v_bm))
         ep = sweeps.exceptional_point(model, frequency, mesh, start)
         zeta.append(ep.damping_ratio)
-        start = (ep.x, ep.damping_ratio, ep.k * (1 + 1e-3), ep.k * (1 - 1e-3))
+        start = ep.guess()
     values = {"peak_place": np.array([p[0] for p in peaks]),
               "peak_level": np.array([p[1] for p in peaks]),
               "damping_threshold": np.array(zeta),
@@ -135,9 +155,8 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
         meshes=tuple(meshes), refined=refined,
         **{name: _seal(v) for name, v in values.items()},
         added_mass_exact=added_mass_exact(model),
-        orders={name: _orders(v) for name, v in values.items()},
-        richardson={name: float(v[-1] + (v[-1] - v[-2]) / (2**ORDER - 1))
-                    for name, v in values.items()})
+        orders={name: observed_orders(v) for name, v in values.items()},
+        richardson={name: richardson(v) for name, v in values.items()})
 
 
 def across_sections(model: BoxModel, frequency: float = 1000.0,

@@ -220,7 +220,7 @@ class Study:
             guess = (float(w.x[n]), float(self.model((kind, reading)).damping_ratio),
                      complex(w.k[n, 0]), complex(w.k[n, 1]))
         else:
-            guess = (start.x, start.damping_ratio, start.k * (1 + 1e-3), start.k * (1 - 1e-3))
+            guess = start.guess()
         return self._get(key, lambda: sweeps.exceptional_point(
             self.model((kind, reading)), self.frequency, mesh or self.mesh, guess))
 

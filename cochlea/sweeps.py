@@ -274,6 +274,18 @@ class ExceptionalPoint:
     k: complex
     residual: float
 
+    def guess(self) -> tuple[float, float, complex, complex]:
+        """A start for :func:`exceptional_point` on another mesh: ``(x, zeta, k_a, k_b)``,
+        the double wavenumber split by ``1e-3`` either way (the pair must differ).
+
+        Examples
+        --------
+        >>> x, zeta, k_a, k_b = ExceptionalPoint(0.02, 0.17, 1e3 - 2e3j, 0.0).guess()
+        >>> x, zeta, round(abs(k_a - k_b) / abs(1e3 - 2e3j), 12)
+        (0.02, 0.17, 0.002)
+        """
+        return self.x, self.damping_ratio, self.k * (1 + 1e-3), self.k * (1 - 1e-3)
+
 
 #: Least attenuated waves a segment of a fine face (more than ``fe.MODES_FROM`` nodes) gives
 #: the exceptional point's search, by Arnoldi in duct modes (``wfe.analyse(n_waves=...)``):
