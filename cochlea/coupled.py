@@ -162,14 +162,17 @@ def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
     # equilibrated together (the plate's entries are ~1e14 times the fluid's)
     ks = (math.pi / model.bm_width) ** 2
     q0, q1, q2 = _balanced([q0, ks * q1, ks**2 * q2])
-    n = nb + nf
-    eye, zero = np.eye(n), np.zeros((n, n))
     if e == 0:                                   # linear in K
         ab = scipy.linalg.eigvals(q0, -q1, homogeneous_eigvals=True)
     else:
-        ab = scipy.linalg.eigvals(np.block([[zero, eye], [-q0, -q1]]),
-                                  np.block([[eye, zero], [zero, q2]]),
-                                  homogeneous_eigvals=True)
+        # quadratic in K only in the plate's unknowns b (q2 is zero elsewhere): linearised
+        # with v = K b, the pencil of (b, f, v), nb + n instead of 2 n unknowns
+        # (the companion form's 2 n - (n - nb) further roots are all infinite)
+        zb, zf = np.zeros((nb, nb)), np.zeros((nb, nf))
+        a = np.block([[q0, np.vstack([zb, zf.T])], [np.zeros((nb, nb + nf)), np.eye(nb)]])
+        b = np.block([[q1, np.vstack([q2[:nb, :nb], zf.T])],
+                      [-np.eye(nb), zf, zb]])
+        ab = scipy.linalg.eigvals(a, -b, homogeneous_eigvals=True)
     # the singular right-hand matrix's infinite roots (beta ~ 0 to round-off) are dropped
     alpha, beta = ab
     finite = np.abs(beta) > 1e-10 * np.abs(alpha)
@@ -402,13 +405,12 @@ class Faces:
         ``(n, m, ...)`` (Eq. 24); ``index``: of those segments only (default all)."""
         u = np.concatenate([u_left, u_right], axis=1)
         recovery = self.recovery if index is None else self.recovery[index]
-        if u.ndim == 3:
-            return recovery @ u
-        return np.einsum("nij,nj...->ni...", recovery, u)
+        w = recovery @ u.reshape(u.shape[0], u.shape[1], -1)
+        return w.reshape(w.shape[:2] + u.shape[2:])
 
     def modal_velocity(self, w: np.ndarray) -> np.ndarray:
         """``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs ``(n, n_plate, ...)``."""
-        return 2j * self.omega * np.einsum("i,ni...->n...", self.modal, w)
+        return 2j * self.omega * np.tensordot(self.modal, w, axes=(0, 1))
 
 
 def _ratio_of(ratio) -> float:

@@ -281,7 +281,9 @@ class Segments:
                              f"{p_left.shape} and {p_right.shape}")
         nodes = self.mesh.bm_face_nodes
         p_bm = np.concatenate([p_left[:, nodes], p_right[:, nodes]], axis=1)
-        return np.einsum("nij,nj...->ni...", self.recovery, p_bm)
+        # batched matmul, not einsum (several times slower for these shapes)
+        w = self.recovery @ p_bm.reshape(p_bm.shape[0], p_bm.shape[1], -1)
+        return w.reshape(w.shape[:2] + p_bm.shape[2:])
 
     def modal_velocity(self, w: np.ndarray) -> np.ndarray:
         """Modal BM velocity ``v_BM = 2 i w s^T w(n)`` (Eq. 22), m/s, from plate DOFs.
@@ -292,7 +294,7 @@ class Segments:
         if w.ndim < 2 or w.shape[:2] != self.recovery.shape[:2]:
             raise ValueError(f"w must have shape (nx, n_plate, ...) = "
                              f"{self.recovery.shape[:2]} + (...), got {w.shape}")
-        return 2j * self.omega * np.einsum("i,ni...->n...", self.modal, w)
+        return 2j * self.omega * np.tensordot(self.modal, w, axes=(0, 1))
 
 
 def _face_pressures(name: str, p, n: int, mesh: Mesh) -> np.ndarray:

@@ -267,7 +267,7 @@ class Waves:
         Sampled at ``segments.radial_y`` on each slice's centre line (unit eigenvectors).
         ``which``: ``"forward"`` or ``"backward"``.
         """
-        return np.einsum("yi,nij->nyj", self.segments.radial, self.bm_displacement(which))
+        return self.segments.radial @ self.bm_displacement(which)
 
     def power(self) -> np.ndarray:
         """Time-averaged power ``Im(p^H q_L) / (2 w rho)`` of each forward eigenvector, W."""
