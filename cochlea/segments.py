@@ -51,7 +51,7 @@ from .parameters import (
 from .partition import plate_stiffness
 
 __all__ = ["CrossSection", "cross_section", "Segments", "segment_stiffness", "plate_modes",
-           "PlateWarning", "radial_eigenvalue", "resolve",
+           "PlateWarning", "radial_eigenvalue", "resolve", "with_plate",
            "stapes_flux", "added_mass"]
 
 
@@ -395,6 +395,14 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
             "of the radial mode's stiffness: the ACM plate is non-conforming when "
             "Delta > B / ny_bm; use more segments (nx)", PlateWarning, stacklevel=2)
     x = mesh.x_centres(model) if centres is None else check_positions(centres, model.length)
+    return _assemble(model, mesh, frequency, x, _seal(fluid))
+
+
+def _assemble(model: BoxModel, mesh: Mesh, frequency: float, x: np.ndarray,
+              fluid: np.ndarray) -> Segments:
+    """The segments centred at ``x`` (m) from their fluid part: the plate's condensation."""
+    omega = 2 * math.pi * frequency
+    sl, _, _, kappa_radial = _plate(mesh.spacing(model), model.bm_width, mesh.ny_bm)
     # D(n): the slice's first radial (x-uniform) in-vacuo frequency = sqrt(s(x_n) / m0)
     bending = model.stiffness(x) / kappa_radial
     # A(n)^-1 = phi diag(1 / (D(n)(1 + i eta) kappa_j - w^2 m0)) phi^T
@@ -409,11 +417,65 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     nodes = mesh.bm_face_nodes
     bm_index = np.concatenate([nodes, nodes + mesh.n_face])
     return Segments(
-        model=model, mesh=mesh, frequency=float(frequency), x=_seal(x), fluid=_seal(fluid),
+        model=model, mesh=mesh, frequency=float(frequency), x=_seal(x), fluid=fluid,
         bm_index=_seal(bm_index), bm=_seal(bm), recovery=_seal(recovery),
         modal=_seal(sl.modal), radial_y=_seal(sl.radial_y), radial=_seal(sl.radial),
         bending_stiffness=_seal(bending),
     )
+
+
+#: The model's fields on which a segment's fluid part depends (:func:`with_plate`).
+_FLUID_FIELDS = ("length", "width", "height", "bm_width", "sound_speed")
+
+
+def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
+    """The segments of ``model`` at ``centres``, with the fluid part of ``seg`` reused.
+
+    The fluid part ``H - w^2 Q`` of a segment depends on the frequency, the mesh, the
+    cross-section and the sound speed only; a model that differs from ``seg.model`` in its
+    plate alone (damping, stiffness, mass, partition, chambers, density) gets the same, and
+    only its plate is condensed again. That is what a search over damping and place needs on
+    a refined cross-section, where the fluid part (``(2 n_face)^2`` entries) costs as much
+    as the rest of one segment's wave analysis (:func:`cochlea.sweeps.exceptional_point`).
+
+    Parameters
+    ----------
+    seg : Segments
+    model : BoxModel
+        Equal to ``seg.model`` in the fields the fluid part depends on.
+    centres : array_like, optional
+        Segment centres, m (default those of ``seg``).
+
+    Returns
+    -------
+    Segments
+        Equal to ``segment_stiffness(model, seg.frequency, seg.mesh, centres)``.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` differs from ``seg.model`` in a field the fluid part depends on.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
+    >>> seg = segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, mesh, centres=[0.01])
+    >>> other = with_plate(seg, seg.model.replace(damping_ratio=0.1), centres=[0.02])
+    >>> ref = segment_stiffness(seg.model.replace(damping_ratio=0.1), 1000.0, mesh, [0.02])
+    >>> bool(np.array_equal(other.bm, ref.bm) and other.fluid is seg.fluid)
+    True
+    """
+    seg = check_instance("seg", seg, Segments,
+                         "the Segments of cochlea.segments.segment_stiffness")
+    check_instance("model", model, BoxModel)
+    differ = [f for f in _FLUID_FIELDS if getattr(model, f) != getattr(seg.model, f)]
+    if differ:
+        raise ValueError(f"with_plate: model differs from the segments' model in "
+                         f"{', '.join(differ)}, on which the fluid part depends; build its "
+                         "segments with segment_stiffness")
+    x = seg.x if centres is None else check_positions(centres, model.length, "centres")
+    return _assemble(model, seg.mesh, seg.frequency, np.asarray(x, dtype=float), seg.fluid)
 
 
 def added_mass(model: BoxModel, mesh: Mesh | None = None, method: str = "modes") -> float:

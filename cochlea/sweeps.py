@@ -294,13 +294,16 @@ class ExceptionalPoint:
 SEGMENT_WAVES = 6
 
 
-def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float) -> np.ndarray:
+def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float,
+                   like=None) -> np.ndarray:
     """Forward wavenumbers of one segment of ``mesh`` centred at ``x``, rad/m: all of them,
     or on a face of more than ``fe.MODES_FROM`` nodes the :data:`SEGMENT_WAVES` least
-    attenuated."""
-    from .segments import segment_stiffness
+    attenuated. ``like``: a segment of the same mesh and frequency whose fluid part is
+    reused (:func:`cochlea.segments.with_plate`)."""
+    from .segments import segment_stiffness, with_plate
 
-    seg = segment_stiffness(model, frequency, mesh, centres=[x])
+    seg = (segment_stiffness(model, frequency, mesh, centres=[x]) if like is None
+           else with_plate(like, model, [x]))
     n_waves = SEGMENT_WAVES if mesh.n_face > fe.MODES_FROM else None
     return wfe.analyse(seg, track=False, n_waves=n_waves).k[0]
 
@@ -334,6 +337,8 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     """
     from scipy.optimize import least_squares
 
+    from .segments import segment_stiffness
+
     mesh = Mesh() if mesh is None else mesh
     if guess is None:
         w = wfe.analyse(model, frequency, mesh)
@@ -350,10 +355,12 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         raise ValueError(f"guess must have 0 <= x <= L, zeta > 0 and k_a != k_b, got {guess!r}")
     scale = abs(ka) + abs(kb)
     state = {"pair": (ka, kb)}
+    # the fluid part of the segment, the same at every place and damping (built once)
+    like = segment_stiffness(model, frequency, mesh, centres=[x0])
 
     def pair_at(p):
         k = _segment_waves(model.replace(damping_ratio=float(p[1])), frequency, mesh,
-                           float(p[0]) * model.length)
+                           float(p[0]) * model.length, like)
         i = int(np.argmin(np.abs(k - state["pair"][0])))
         d = np.abs(k - state["pair"][1])
         d[i] = np.inf

@@ -78,6 +78,11 @@ ORDER_NAME = "order"            # ... and the order in which the chapters are ex
 GO_NAME = "go"                  # ... and, once the ALONE chapters are done, this file
 TYPICAL = Path(__file__).with_name("chapter_seconds.json")   # see typical_seconds
 SPAWN = multiprocessing.get_context("spawn")  # the chapters' worker processes
+# The kernels' options. The inline backend's default, bbox_inches="tight", lays every figure
+# out twice (once to find its bounding box); the package's figures use constrained layout,
+# which already fits them to their canvas, so the book renders each once (about a tenth of
+# a chapter's execution time; the PNGs keep the figure's own size and margins).
+KERNEL_ARGUMENTS = ("--InlineBackend.print_figure_kwargs={'bbox_inches': None}",)
 
 
 # ---- the table of contents ------------------------------------------------------------
@@ -196,7 +201,8 @@ def _execute_one(path: str, cwd: str, timeout: int) -> tuple[str, str | None, fl
     from jupyter_cache.executors.utils import single_nb_execution
 
     nb = read_chapter(Path(path))
-    result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=False)
+    result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=False,
+                                 extra_arguments=list(KERNEL_ARGUMENTS))
     if result.err is not None:
         return path, None, result.time, result.exc_string or repr(result.err)
     return path, nbformat.writes(nb), result.time, None

@@ -29,6 +29,19 @@ def test_resolve_passes_segments_through(small_segments):
     assert segments.resolve(small_segments, None, None, "f") is small_segments
 
 
+@pytest.mark.parametrize("change", [dict(damping_ratio=0.3), dict(bm_mass=0.3, rho=1100.0),
+                                    dict(chambers=1)])
+def test_with_plate_equals_segment_stiffness(change):
+    # only the plate is condensed again: the same operations on the same numbers (exact)
+    seg = segments.segment_stiffness(PAPER, 1000.0, SMALL, centres=[5e-3, 9e-3])
+    model = PAPER.replace(**change)
+    new = segments.with_plate(seg, model, centres=[20e-3])
+    ref = segments.segment_stiffness(model, 1000.0, SMALL, centres=[20e-3])
+    assert new.fluid is seg.fluid and new.model == model
+    for name in ("x", "fluid", "bm_index", "bm", "recovery", "bending_stiffness"):
+        np.testing.assert_array_equal(getattr(new, name), getattr(ref, name))
+
+
 def test_stapes_flux_is_linear_in_velocity():
     q1 = segments.stapes_flux(PAPER, 1000.0, SMALL)
     q2 = segments.stapes_flux(PAPER, 1000.0, SMALL, velocity=2j)
@@ -73,6 +86,11 @@ def _bad_calls(seg, res):
          r"bm must have shape \(256, 4, 4\)"),
         (lambda: segments.Segments(**{**_fields(seg), "frequency": "1 kHz"}), TypeError,
          r"frequency must be a real number in Hz"),
+        (lambda: segments.with_plate(seg, PAPER.replace(height=2e-3)), ValueError,
+         r"with_plate: model differs from the segments' model in height"),
+        (lambda: segments.with_plate(seg, PAPER, centres=[-1e-3]), ValueError,
+         r"centres must lie in \[0, 0\.035\] m"),
+        (lambda: segments.with_plate(PAPER, PAPER), TypeError, r"seg must be"),
     ]
 
 
@@ -80,7 +98,7 @@ def _fields(seg):
     return {f: getattr(seg, f) for f in seg.__dataclass_fields__}
 
 
-@pytest.mark.parametrize("case", range(20))
+@pytest.mark.parametrize("case", range(23))
 def test_bad_input_names_the_argument(small_segments, small_result, case):
     call, error, pattern = _bad_calls(small_segments, small_result)[case]
     with pytest.raises(error, match=pattern):
