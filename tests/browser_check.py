@@ -64,6 +64,10 @@ CHROMIUM_FLAGS = [
     "--disable-dev-shm-usage",     # containers: a small /dev/shm crashes renderers
     "--hide-scrollbars",
     "--mute-audio",
+    # every page is open in a tab at once: none may be throttled as a background tab
+    "--disable-background-timer-throttling",
+    "--disable-renderer-backgrounding",
+    "--disable-backgrounding-occluded-windows",
     f"--window-size={WIDTH},{HEIGHT}",
     # Nothing but 127.0.0.1 resolves: no request can leave the machine.
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
@@ -345,8 +349,8 @@ def _local(url: str, base: str) -> bool:
         url.startswith(base)
 
 
-def inspect_page(browser: Chromium, base: str, page: str, screenshots: Path,
-                 full_page: bool = False) -> PageReport:
+def _open_page(browser: Chromium, base: str, page: str):
+    """A new tab navigating to ``page`` (not waited for): ``(report, target, session)``."""
     report = PageReport(page)
     target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
     session = browser.send("Target.attachToTarget", {"targetId": target,
@@ -358,29 +362,47 @@ def inspect_page(browser: Chromium, base: str, page: str, screenshots: Path,
         browser.send("Emulation.setDeviceMetricsOverride",
                      {"width": WIDTH, "height": HEIGHT, "deviceScaleFactor": 1,
                       "mobile": False}, session)
-        browser.events = [e for e in browser.events if e.get("sessionId") != session]
         nav = browser.send("Page.navigate", {"url": base + page + ".html"}, session)
         if nav.get("errorText"):
             report.error = f"navigation failed: {nav['errorText']}"
-            return report
+    except CDPError as e:
+        report.error = str(e)
+    return report, target, session
+
+
+def _inspect_loaded(browser: Chromium, report: PageReport, session: str, screenshots: Path,
+                    full_page: bool = False) -> None:
+    """Wait for the tab's load, its images, MathJax and fonts; read its DOM; screenshot."""
+    try:
         if browser.wait_event("Page.loadEventFired", session, 60) is None:
             report.error = "no load event within 60 s"
-            return report
+            return
         report.mathjax = browser.evaluate(session, WAIT_JS, timeout=60)
         report.dom = browser.evaluate(session, INSPECT_JS, timeout=60)
-        browser.drain()
         params = {"format": "png"}
         if full_page:  # the whole page, not just the 1280 x 2000 viewport
             size = browser.send("Page.getLayoutMetrics", session=session)["cssContentSize"]
             params.update(captureBeyondViewport=True, clip={
                 "x": 0, "y": 0, "width": WIDTH, "height": min(size["height"], 16000),
                 "scale": 1})
+        # a tab renders frames, and so can be captured, only in front
+        browser.send("Page.bringToFront", session=session)
         shot = browser.send("Page.captureScreenshot", params, session, 60)
         screenshots.mkdir(parents=True, exist_ok=True)
-        report.screenshot = screenshots / (page.replace("/", "__") + ".png")
+        report.screenshot = screenshots / (report.page.replace("/", "__") + ".png")
         report.screenshot.write_bytes(base64.b64decode(shot["data"]))
     except CDPError as e:
         report.error = str(e)
+
+
+def inspect_page(browser: Chromium, base: str, page: str, screenshots: Path,
+                 full_page: bool = False) -> PageReport:
+    """Open one page in a new tab and check it (:func:`check_site` does all at once)."""
+    report, target, session = _open_page(browser, base, page)
+    try:
+        if report.error is None:
+            _inspect_loaded(browser, report, session, screenshots, full_page)
+        browser.drain()
     finally:
         _collect(browser, session, report)
         with contextlib.suppress(CDPError):
@@ -416,12 +438,26 @@ def check_site(html: Path = HTML, screenshots: Path = SCREENSHOTS,
     """Open every page of ``html``; return a report per page, in site order."""
     reports: dict[str, PageReport] = {}
     with serve(html) as base, Chromium(executable) as browser:
+        # every page in a tab of its own, all loading at once (the pages load and typeset
+        # their math in parallel); then each is inspected in turn, and the events that
+        # arrive late (requests after the inspection) are collected once for all of them
+        tabs = {}
         for page in html_pages(html):
             text = (html / f"{page}.html").read_text(encoding="utf-8", errors="replace")
             if (m := REDIRECT.search(text)) and len(text) < 2000:
                 reports[page] = PageReport(page, redirect=m.group(1).strip())
                 continue
-            reports[page] = inspect_page(browser, base, page, screenshots, full_page)
+            reports[page], *tabs[page] = _open_page(browser, base, page)
+        try:
+            for page, (_, session) in tabs.items():
+                if reports[page].error is None:
+                    _inspect_loaded(browser, reports[page], session, screenshots, full_page)
+            browser.drain()
+        finally:
+            for page, (target, session) in tabs.items():
+                _collect(browser, session, reports[page])
+                with contextlib.suppress(CDPError):
+                    browser.send("Target.closeTarget", {"targetId": target}, timeout=20)
         reports["_base"] = PageReport("_base", dom={"url": base, "browser": browser.version})
     return reports
 
