@@ -10,10 +10,11 @@ whole-page screenshots, up to 16000 px tall, for ``--full-page``).
 
 It serves the HTML directory with ``python -m http.server`` on a free 127.0.0.1 port,
 starts Chromium with ``--remote-debugging-pipe`` and drives it with the DevTools protocol
-(CDP) over that pipe, so it needs no websocket library and opens no debugging port. For
-each page it records every request the page makes (the Network domain), waits for the
+(CDP) over that pipe, so it needs no websocket library and opens no debugging port. It
+opens every page at once, each in a tab of its own, so that they load in parallel; for
+each it records every request the page makes (the Network domain), waits for the
 load event, for every image and for MathJax's first typesetting, then reads the rendered
-DOM with one script and saves a 1280 x 2000 screenshot.
+DOM with one script and saves a 1280 x 2000 screenshot (the tab brought to front).
 
 Chromium also gets ``--host-resolver-rules`` that resolve every host but 127.0.0.1 to
 nothing, so a page that did refer to the web could not reach it; the request would still
