@@ -53,6 +53,18 @@ def test_bad_ratio(ratio, err):
         coupled.wavenumbers(MODEL, 1000.0, 10e-3, ratio)
 
 
+@pytest.mark.parametrize("ratio", [0.0, 0.1, 1.0])
+@pytest.mark.parametrize("mesh", [Mesh(), Mesh(ny_bm=8, ny_rest=8)], ids=["8x4", "16x8"])
+def test_the_section_has_every_finite_root(ratio, mesh):
+    """det(Q0 + K Q1 + K^2 Q2) has degree n_face + 2 n_beam in K = k^2 when ratio > 0 (the
+    plate's unknowns quadratic, the fluid's linear) and n_face at ratio 0 (Q1's rank): the
+    linearisation in (b, f, K b) keeps them all and adds no spurious root."""
+    k = coupled.wavenumbers(MODEL, 1000.0, 20e-3, ratio, mesh)
+    n_beam = len(coupled.beam_matrices(MODEL.bm_width, mesh.ny_bm)[0])
+    assert len(k) == mesh.n_face + (2 * n_beam if ratio > 0 else 0)
+    assert np.all(np.isfinite(k)) and np.all(k.imag <= 0)
+
+
 @pytest.mark.parametrize("ratio, x", [(0.0, 10e-3), (0.1, 30e-3)])
 def test_wfe_with_plate_unknowns_on_the_face_converges_to_the_section(ratio, x):
     """The WFE segment (plate edge DOFs beside the pressures) against its Delta -> 0 limit.
