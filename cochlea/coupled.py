@@ -166,8 +166,8 @@ def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
         ab = scipy.linalg.eigvals(q0, -q1, homogeneous_eigvals=True)
     else:
         # quadratic in K only in the plate's unknowns b (q2 is zero elsewhere): linearised
-        # with v = K b, the pencil of (b, f, v), nb + n instead of 2 n unknowns
-        # (the companion form's 2 n - (n - nb) further roots are all infinite)
+        # with v = K b, the pencil of (b, f, v), n + nb unknowns instead of the companion
+        # form's 2 n (whose other n - nb roots are all infinite)
         zb, zf = np.zeros((nb, nb)), np.zeros((nb, nf))
         a = np.block([[q0, np.vstack([zb, zf.T])], [np.zeros((nb, nb + nf)), np.eye(nb)]])
         b = np.block([[q1, np.vstack([q2[:nb, :nb], zf.T])],
