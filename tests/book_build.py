@@ -374,8 +374,37 @@ def _page_name(path: Path, book: Path) -> str:
         return path.name
 
 
+#: Runs jupyter-book's command line in its environment's Python and leaves with its exit
+#: status at once (``os._exit``, as mypy does), without the interpreter's teardown: freeing
+#: a finished Sphinx build's millions of objects took about 1.2 s, the last step of every
+#: build. Sphinx has written and closed every file by then; only stdout needs a flush.
+FAST_EXIT = """\
+import os, sys
+from jupyter_book.cli.main import main
+sys.argv[0] = "jupyter-book"
+try:
+    main()
+except SystemExit as e:
+    if e.code is None or isinstance(e.code, int):
+        code = e.code or 0
+    else:                                    # sys.exit("message"): printed, status 1
+        print(e.code, file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+"""
+
+
 def command(flags: list[str] | tuple[str, ...] = (FULL,)) -> list[str]:
-    return [str(jupyter_book()), *COMMAND, *flags]
+    """The build's command line: :data:`FAST_EXIT` in the Python beside :func:`jupyter_book`
+    (a console script of that environment), or the script itself when it has no Python
+    beside it (the tests' stand-ins)."""
+    script = jupyter_book()
+    python = script.with_name("python")
+    if python.exists():
+        return [str(python), "-c", FAST_EXIT, *COMMAND, *flags]
+    return [str(script), *COMMAND, *flags]
 
 
 def _config_timeout(book: Path) -> int:
@@ -427,6 +456,7 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
     last = (read_stamp(book) or {}).get("executed", {})
     stamp.unlink(missing_ok=True)
     cmd = command(flags)
+    args = cmd[cmd.index(COMMAND[0]):]       # jupyter-book's arguments, as the log shows them
     env = dict(os.environ, JUPYTER_PREFER_ENV_PATH="1",
                PATH=f"{Path(cmd[0]).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     for var in THREAD_VARS:
@@ -459,7 +489,7 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
             options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo,
                            env=env)
             sphinx_env = dict(env, **{READY_VAR: str(ready)})
-        fh.write("$ " + " ".join(cmd) + "\n")
+        fh.write("$ " + " ".join([str(jupyter_book()), *args]) + "\n")
         with subprocess.Popen(cmd, cwd=book.parent, env=sphinx_env if execute else env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               errors="replace") as proc:
@@ -527,7 +557,7 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
     seconds = time.monotonic() - t0
     if returncode == 0 and FULL in flags:
         stamp.write_text(json.dumps({"started": started, "seconds": round(seconds, 1),
-                                     "command": cmd[1:], "executed": executed}, indent=1)
+                                     "command": args, "executed": executed}, indent=1)
                          + "\n", encoding="utf-8")
     return BuildResult(returncode, seconds, log, executed)
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import os
 import stat
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -325,3 +327,23 @@ def test_an_error_in_the_build_itself_stops_sphinx_instead_of_waiting(tmp_path, 
         book_build.build(echo=False, book=book, timeout=120)
     # not a timing of the build: without the kill, only the 120-s watchdog would end it
     assert time.monotonic() - started < 60
+
+
+@pytest.mark.parametrize("body, status, stderr", [
+    ("pass", 0, ""),                                    # main returned
+    ("import sys; sys.exit(0)", 0, ""),
+    ("import sys; sys.exit(3)", 3, ""),                 # a failed build's status
+    ("import sys; sys.exit('no book here')", 1, "no book here"),
+])
+def test_the_fast_exit_keeps_the_status_and_the_output(tmp_path, body, status, stderr):
+    # a stand-in jupyter_book.cli.main on the path: FAST_EXIT runs it and leaves with its
+    # status (os._exit skips only the interpreter's teardown), its output flushed
+    cli = tmp_path / "jupyter_book" / "cli"
+    cli.mkdir(parents=True)
+    (tmp_path / "jupyter_book" / "__init__.py").write_text("")
+    (cli / "__init__.py").write_text("")
+    (cli / "main.py").write_text(f"def main():\n    print('built', end='')\n    {body}\n")
+    r = subprocess.run([sys.executable, "-c", book_build.FAST_EXIT, "build", "book"],
+                       capture_output=True, text=True, cwd=tmp_path,
+                       env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert (r.returncode, r.stdout, r.stderr.strip()) == (status, "built", stderr)
