@@ -396,21 +396,6 @@ def _inspect_loaded(browser: Chromium, report: PageReport, session: str, screens
         report.error = str(e)
 
 
-def inspect_page(browser: Chromium, base: str, page: str, screenshots: Path,
-                 full_page: bool = False) -> PageReport:
-    """Open one page in a new tab and check it (:func:`check_site` does all at once)."""
-    report, target, session = _open_page(browser, base, page)
-    try:
-        if report.error is None:
-            _inspect_loaded(browser, report, session, screenshots, full_page)
-        browser.drain()
-    finally:
-        _collect(browser, session, report)
-        with contextlib.suppress(CDPError):
-            browser.send("Target.closeTarget", {"targetId": target}, timeout=20)
-    return report
-
-
 def _collect(browser: Chromium, session: str, report: PageReport) -> None:
     urls: dict[str, str] = {}
     mine = [e for e in browser.events if e.get("sessionId") == session]
