@@ -55,6 +55,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import kernel_server
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -201,8 +202,11 @@ def _execute_one(path: str, cwd: str, timeout: int) -> tuple[str, str | None, fl
     from jupyter_cache.executors.utils import single_nb_execution
 
     nb = read_chapter(Path(path))
+    # the kernel is stopped at once when the chapter is done ("immediate"): its outputs are
+    # all received by then, and a graceful shutdown waits in 0.1 s polls for it to exit
     result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=False,
-                                 extra_arguments=list(KERNEL_ARGUMENTS))
+                                 extra_arguments=list(KERNEL_ARGUMENTS),
+                                 shutdown_kernel="immediate")
     if result.err is not None:
         return path, None, result.time, result.exc_string or repr(result.err)
     return path, nbformat.writes(nb), result.time, None
@@ -421,6 +425,34 @@ def _set_env(env: dict[str, str], stderr: str | None = None) -> None:
         os.close(fd)
 
 
+def _kernel_server(book: Path, python: Path, env: dict[str, str], log,
+                   wait: bool = True) -> kernel_server.Server | None:
+    """The chapters' kernel server (:mod:`kernel_server`), its output in the log; None (and
+    a line in the log) if it does not start, when each kernel starts on its own.
+    ``wait=False``: started, not yet ready (see :func:`_ready`)."""
+    if not python.name.startswith("python"):
+        python = Path(sys.executable)
+    try:
+        with open(log.name, "a", encoding="utf-8") as stderr:
+            return kernel_server.Server(book, str(python), env=env, stderr=stderr, wait=wait)
+    except (OSError, RuntimeError) as err:
+        log.write(f"the kernel server did not start ({err}): each chapter's kernel starts "
+                  "on its own\n")
+        return None
+
+
+def _ready(server: kernel_server.Server | None, log) -> kernel_server.Server | None:
+    """``server`` once its imports are done, or None (and a line in the log) if it failed."""
+    if server is None:
+        return None
+    try:
+        return server.wait()
+    except RuntimeError as err:
+        log.write(f"the kernel server did not start ({err}): each chapter's kernel starts "
+                  "on its own\n")
+        return None
+
+
 class _Log:
     """A log file that several threads write whole lines to (the chapters' progress and
     Sphinx's output)."""
@@ -474,7 +506,10 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                      f"{error.strip().splitlines()[-1] if error.strip() else ''}\n")
         return BuildResult(1, time.monotonic() - t0, log, seconds_run)
 
-    with open(log, "w", encoding="utf-8") as raw:
+    log.write_text("", encoding="utf-8")
+    # appended to, as the kernels' and the kernel server's stderr are (each its own handle
+    # on the file): a handle that wrote at its own offset would overwrite their lines
+    with open(log, "a", encoding="utf-8") as raw:
         fh = _Log(raw)
         if execute:
             paths = notebook_paths(book)
@@ -486,9 +521,13 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                                             encoding="utf-8")
             fh.write(f"executing the chapters: {', '.join(alone) or 'none'} alone, then the "
                      f"others {WORKERS} at a time while Sphinx reads the pages\n")
+            sphinx_env = dict(env, **{READY_VAR: str(ready)})
+            # the kernel server imports on the second core while the timing chapter runs in
+            # an ordinary kernel (Sphinx's start-up shares that core): the other chapters'
+            # kernels are forked from it
+            server = _kernel_server(book, Path(cmd[0]), env, fh, wait=False)
             options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo,
                            env=env)
-            sphinx_env = dict(env, **{READY_VAR: str(ready)})
         fh.write("$ " + " ".join([str(jupyter_book()), *args]) + "\n")
         with subprocess.Popen(cmd, cwd=book.parent, env=sphinx_env if execute else env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -526,6 +565,9 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                     seconds_run.update(first.seconds)
                     if not first.errors:
                         (ready / GO_NAME).touch()
+                        server = _ready(server, fh)
+                        if server is not None:
+                            options["env"] = server.env(env)
                         second = execute_chapters(book, only=parallel, workers=WORKERS,
                                                   clear=False, ready=ready, **options)
                         seconds_run.update(second.seconds)
@@ -544,6 +586,8 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                 returncode = proc.wait()
                 if watchdog is not None:
                     watchdog.cancel()
+                if execute and server is not None:
+                    server.close()
         if timed_out.is_set():
             fh.write(f"\nkilled after {timeout} s\n")
             returncode = returncode or -9
