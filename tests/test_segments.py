@@ -9,6 +9,7 @@ import pytest
 from models import PAPER, SMALL
 
 from cochlea import BoxModel, Mesh, segments
+from cochlea.partition import plate_stiffness
 
 
 def test_dense_equals_fluid_plus_bm(small_segments):
@@ -118,3 +119,28 @@ def test_added_mass_in_duct_modes_is_the_constrained_solve(sections, chambers):
 def test_added_mass_bad_method():
     with pytest.raises(ValueError, match=r"method must be 'modes' or 'dense', got 'lu'"):
         segments.added_mass(BoxModel(), Mesh(), method="lu")
+
+
+def test_the_fluid_part_is_the_kronecker_form_exactly():
+    from cochlea.elements import linear_1d
+
+    for mesh in (Mesh(nx=64), Mesh(nx=64, ny_bm=4, ny_rest=3, nz=5)):
+        cs = segments.cross_section(PAPER, mesh)
+        kx, mx = linear_1d(mesh.spacing(PAPER))
+        k0sq = (2 * np.pi * 1000.0 / PAPER.sound_speed) ** 2
+        ref = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)
+        assert np.array_equal(segments._fluid(kx, mx, cs, k0sq), ref)
+
+
+@pytest.mark.parametrize("ny_bm", [8, 16])
+def test_large_slices_are_solved_as_bands_to_round_off(ny_bm):
+    mesh = Mesh(nx=512, ny_bm=ny_bm, ny_rest=4, nz=2)
+    seg = segments.segment_stiffness(PAPER, 1000.0, mesh)
+    sl = segments.plate_modes(PAPER, mesh)[0]
+    assert sl.stiffness.shape[0] > segments.BANDED_FROM            # the banded path
+    alpha = plate_stiffness(PAPER, seg.x, 1000.0) / segments.radial_eigenvalue(sl)
+    a = alpha[:, None, None] * sl.stiffness - (2 * np.pi * 1000.0) ** 2 * PAPER.bm_mass * sl.mass
+    dense = -PAPER.chambers * np.linalg.solve(a, np.broadcast_to(sl.coupling, (512,) +
+                                                                 sl.coupling.shape))
+    assert np.abs(seg.recovery - dense).max() < 1e-10 * np.abs(dense).max()
+    assert segments._plate_band(mesh.spacing(PAPER), PAPER.bm_width, ny_bm)[2] == 11
