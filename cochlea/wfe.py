@@ -350,7 +350,7 @@ def _check_mirror(seg: Segments) -> None:
     by construction): what :func:`face_blocks` checks, without forming the face blocks."""
     nb = len(seg.bm_index) // 2
     bm = seg.bm
-    scale = np.abs(seg.fluid).max()
+    scale = max(seg.fluid.max(), -seg.fluid.min())    # |fluid|'s largest, no temporary
     asym = max(np.abs(bm[:, :nb, :nb] - bm[:, nb:, nb:]).max(),
                np.abs(bm[:, :nb, nb:] - np.swapaxes(bm[:, :nb, nb:], 1, 2)).max()) / scale
     if asym > 1e-10:
@@ -379,6 +379,16 @@ def _bm_parts(seg: Segments, n: int):
     return 2 * (seg.bm[n, :nb, :nb] + c), c
 
 
+def _real_times(a: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``a @ p`` for a real matrix ``a`` and complex ``p (..., n, m)``, as two real products
+    (``a @ p`` would first copy ``a`` to complex: 0.6 GB on a 64 x 32 face)."""
+    shape = p.shape
+    q = np.moveaxis(p, -2, 0).reshape(shape[-2], -1)          # (n, ... m)
+    out = a @ np.concatenate([q.real, q.imag], axis=1)         # one pass over a
+    out = out[:, :q.shape[1]] + 1j * out[:, q.shape[1]:]
+    return np.moveaxis(out.reshape((a.shape[0],) + shape[:-2] + shape[-1:]), 0, -2)
+
+
 def _to_nodes(seg: Segments, ds, nu, phi):
     """Eigen-pairs in duct modes ``phi (nx, n_face, m)`` to the nodal ``phi`` (unit 2-norm,
     the largest component real and positive, as ``zgeev`` returns them), ``D~_LL phi`` and
@@ -401,8 +411,7 @@ def _to_nodes(seg: Segments, ds, nu, phi):
     p *= top.conj() / np.abs(top) / np.linalg.norm(p, axis=1, keepdims=True)
     nb = len(seg.bm_index) // 2
     node = seg.mesh.bm_face_nodes
-    fluid = seg.fluid.astype(complex)
-    ll_p, c_p = fluid[:nf, :nf] @ p, fluid[:nf, nf:] @ p
+    ll_p, c_p = _real_times(seg.fluid[:nf, :nf], p), _real_times(seg.fluid[:nf, nf:], p)
     pb = p[:, node, :]
     ll_p[:, node, :] += seg.bm[:, :nb, :nb] @ pb
     c_p[:, node, :] += seg.bm[:, :nb, nb:] @ pb
