@@ -6,7 +6,9 @@ One build, run by :func:`build`, in two overlapping steps:
    (``book/_build/.jupyter_cache``, emptied first): first the chapters in :data:`ALONE`
    (they time the machine) with nothing else running, then the others two at a time (one
    per core; each kernel with one BLAS thread), longest first by the last build's timings
-   (on a fresh clone by the typical ones, ``tests/chapter_seconds.json``).
+   (on a fresh clone by the typical ones, ``tests/chapter_seconds.json``). The others'
+   kernels are forked from one process that has imported their libraries
+   (:mod:`kernel_server`, started beside the timing chapter): each is still a fresh process.
    A failing cell stops the build, with its traceback.
 2. ``jupyter-book build book --warningiserror --keep-going --all`` renders them. It starts
    at once (its start-up on one core while the timing chapter's kernel starts) and reads no
