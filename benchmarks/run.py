@@ -16,8 +16,15 @@ Sweeps across processes (:func:`sweeps_case`): the serial sweep against the sum 
 (start-up included), with each worker's peak memory and the scheduler's cost per task
 (:func:`cochlea.scaling.measure`).
 
+The floor of an exact FE solve on the paper's grid (:func:`floor_case`, ``--floor``): its
+segments, and the per-face LAPACK kernels of the block elimination (``gesv`` of a face with
+its ``n_face + 1`` right-hand sides, one ``n_face``-cube product) against the cheapest exact
+dense step a face could have (the inverse of its complex symmetric Schur complement,
+``sytrf`` + ``sytri``; every exact elimination along x needs one per face, see
+:mod:`cochlea.ducts`), times the ``nx - 1`` faces.
+
 Usage: ``python benchmarks/run.py [--quick] [--sections-only] [--finest NY_BM]
-[--sweeps-only]``.
+[--sweeps-only] [--floor]``.
 """
 
 from __future__ import annotations
@@ -323,6 +330,60 @@ def _print_sweeps(r: dict) -> None:
               f"{s['speedup'][i]:9.2f}")
 
 
+def floor_case(repeat: int = 2000) -> dict:
+    """Seconds of the paper grid's segments and ``fe.solve`` (median of 7), and of each
+    per-face kernel (mean of ``repeat`` calls on a 45-node face's random complex symmetric
+    block, well conditioned), with the floors they imply for ``nx - 1`` faces."""
+    import scipy.linalg as sla
+
+    mesh = Mesh()
+    m, faces = mesh.n_face, mesh.nx - 1
+    seg_s = measure(lambda: segments.segment_stiffness(MODEL, FREQUENCY, mesh), 7,
+                    memory=False)["median_s"]
+    seg = segments.segment_stiffness(MODEL, FREQUENCY, mesh)
+    solve_s = measure(lambda: fe.solve(seg, method="blocks"), 7, memory=False)["median_s"]
+    rng = np.random.default_rng(0)
+    a = rng.standard_normal((m, m)) + 1j * rng.standard_normal((m, m))
+    a = a + a.T + 4 * m * np.eye(m)
+    b = np.asfortranarray(rng.standard_normal((m, m + 1)) + 0j)
+    gesv = sla.lapack.get_lapack_funcs(("gesv",), dtype=complex)[0]
+    sytrf, sytri = sla.lapack.zsytrf, sla.lapack.zsytri
+    af = np.asfortranarray(a)
+
+    def inverse():
+        ldu, ipiv, _ = sytrf(af.copy(order="F"), lower=1, overwrite_a=1)
+        sytri(ldu, ipiv, lower=1, overwrite_a=1)
+
+    def mean(func):
+        func()
+        t = time.perf_counter()
+        for _ in range(repeat):
+            func()
+        return (time.perf_counter() - t) / repeat
+
+    kernels = {"gesv (face, n_face + 1 columns)": mean(lambda: gesv(a, b)),
+               "n_face^3 product": mean(lambda: a @ a),
+               "sytrf + sytri (symmetric inverse)": mean(inverse)}
+    return {"n_face": m, "faces": faces, "segments_s": seg_s, "fe_solve_given_segments_s":
+            solve_s, "kernels_s": kernels,
+            "blocks_kernels_floor_s": faces * (kernels["gesv (face, n_face + 1 columns)"]
+                                               + kernels["n_face^3 product"]),
+            "exact_dense_floor_s": faces * kernels["sytrf + sytri (symmetric inverse)"]}
+
+
+def _print_floor(r: dict) -> None:
+    print(f"\nexact FE solve on the paper's grid ({r['faces']} faces of {r['n_face']} nodes):")
+    print(f"  segment_stiffness                        {r['segments_s'] * 1e3:7.1f} ms")
+    solve = r["fe_solve_given_segments_s"]
+    print(f"  fe.solve given the segments (blocks)     {solve * 1e3:7.1f} ms")
+    for name, sec in r["kernels_s"].items():
+        print(f"  one face: {name:34s} {sec * 1e6:6.1f} us")
+    print(f"  the block elimination's kernels x faces  {r['blocks_kernels_floor_s'] * 1e3:7.1f} ms")
+    print(f"  one symmetric inverse a face x faces     {r['exact_dense_floor_s'] * 1e3:7.1f} ms")
+    print(f"  -> segments + that floor                 "
+          f"{(r['segments_s'] + r['exact_dense_floor_s']) * 1e3:7.1f} ms")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
@@ -332,8 +393,13 @@ def main(argv=None) -> int:
                         help="the finest section's ny_bm (= ny_rest = nz): 4, 8, 16 or 32")
     parser.add_argument("--sweeps-only", action="store_true",
                         help="only the sweeps across processes (results_sweeps.json)")
+    parser.add_argument("--floor", action="store_true",
+                        help="only the floor of an exact FE solve on the paper's grid")
     args = parser.parse_args(argv)
     print(f"Python {sys.version.split()[0]}; paper mesh {Mesh()}")
+    if args.floor:
+        _print_floor(floor_case())
+        return 0
     if args.sweeps_only:
         r = sweeps_case(64 if args.quick else 256)
         _print_sweeps(r)
