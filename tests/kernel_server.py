@@ -76,10 +76,6 @@ sys.exit(int(reply))
 KERNEL_ENV = {"MPLBACKEND": "module://matplotlib_inline.backend_inline"}
 
 
-#: Set by :func:`serve`: the variables that its imports set (for each kernel's environment).
-_SET_BY_IMPORTS: dict[str, str] = {}
-
-
 def write_kernelspec(folder: Path, socket_path: Path, python: str = sys.executable) -> Path:
     """Write ``folder/kernels/python3/kernel.json`` (the chapters' kernel name) for kernels
     of the server at ``socket_path``; put ``folder`` first in ``JUPYTER_PATH`` to use it."""
@@ -106,8 +102,10 @@ def _drop_path(folder: str) -> None:
         os.environ.pop("JUPYTER_PATH", None)
 
 
-def _child(request: dict, fds: list[int], closing: list[socket.socket], folder: str) -> None:
-    """In the forked child: become the kernel that ``request`` asks for; never returns."""
+def _child(request: dict, fds: list[int], closing: list[socket.socket], folder: str,
+           started: dict[str, str]) -> None:
+    """In the forked child: become the kernel that ``request`` asks for; never returns.
+    ``started``: the variables the server's imports set (as they would in the kernel)."""
     code = 1
     try:
         for s in closing:
@@ -121,7 +119,7 @@ def _child(request: dict, fds: list[int], closing: list[socket.socket], folder: 
         os.chdir(request["cwd"])
         os.environ.clear()
         os.environ.update(request["env"])
-        for key, value in _SET_BY_IMPORTS.items():
+        for key, value in started.items():
             os.environ.setdefault(key, value)
         _drop_path(folder)
         # as ``python -m ipykernel_launcher`` leaves it: the working directory is put back
@@ -173,8 +171,7 @@ def serve(socket_path: str, preload=PRELOAD) -> None:
         importlib.import_module(name)
     # what the kernel's start and the imports put in the environment (ipykernel's debugger
     # sets PYDEVD_USE_FRAME_EVAL): each kernel's environment gets it as its own start would
-    global _SET_BY_IMPORTS
-    _SET_BY_IMPORTS = {k: v for k, v in os.environ.items() if before.get(k) != v}
+    started = {k: v for k, v in os.environ.items() if before.get(k) != v}
     parent = os.getppid()
     signal.signal(signal.SIGTERM, _stop)
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
@@ -182,7 +179,7 @@ def serve(socket_path: str, preload=PRELOAD) -> None:
     listener.listen(16)
     print("ready", flush=True)
     try:
-        _loop(listener, parent)
+        _loop(listener, parent, started)
     finally:
         listener.close()
 
@@ -191,17 +188,17 @@ def _stop(signum, frame):
     raise SystemExit(0)
 
 
-def _loop(listener: socket.socket, parent: int) -> None:
+def _loop(listener: socket.socket, parent: int, started: dict[str, str]) -> None:
     kernels: dict[socket.socket, int] = {}     # launcher connection: kernel pid
     buffers: dict[socket.socket, bytes] = {}
     try:
-        _serve(listener, parent, kernels, buffers)
+        _serve(listener, parent, started, kernels, buffers)
     finally:
         for pid in kernels.values():
             _kill(pid)
 
 
-def _serve(listener, parent, kernels, buffers) -> None:
+def _serve(listener, parent, started, kernels, buffers) -> None:
     folder = os.path.dirname(listener.getsockname())
     while os.getppid() == parent:
         readable, _, _ = select.select([listener, *kernels], [], [], 0.02)
@@ -213,7 +210,7 @@ def _serve(listener, parent, kernels, buffers) -> None:
                     raise RuntimeError("the kernel server runs threads: it must not fork")
                 pid = os.fork()
                 if pid == 0:
-                    _child(request, fds, [listener, conn, *kernels], folder)
+                    _child(request, fds, [listener, conn, *kernels], folder, started)
                 for fd in fds:
                     os.close(fd)
                 kernels[conn], buffers[conn] = pid, b""
