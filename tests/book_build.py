@@ -431,16 +431,16 @@ def _kernel_server(book: Path, python: Path, env: dict[str, str], log,
                    wait: bool = True) -> kernel_server.Server | None:
     """The chapters' kernel server (:mod:`kernel_server`), its output in the log; None (and
     a line in the log) if it does not start, when each kernel starts on its own.
-    ``wait=False``: started, not yet ready (see :func:`_ready`)."""
+    ``wait=False``: started, its imports not yet done (see :func:`_ready`)."""
     if not python.name.startswith("python"):
         python = Path(sys.executable)
     try:
         with open(log.name, "a", encoding="utf-8") as stderr:
-            return kernel_server.Server(book, str(python), env=env, stderr=stderr, wait=wait)
-    except (OSError, RuntimeError) as err:
-        log.write(f"the kernel server did not start ({err}): each chapter's kernel starts "
-                  "on its own\n")
-        return None
+            server = kernel_server.Server(book, str(python), env=env, stderr=stderr,
+                                          wait=False)
+    except OSError as err:
+        return _without_server(log, err)
+    return _ready(server, log) if wait else server
 
 
 def _ready(server: kernel_server.Server | None, log) -> kernel_server.Server | None:
@@ -450,9 +450,12 @@ def _ready(server: kernel_server.Server | None, log) -> kernel_server.Server | N
     try:
         return server.wait()
     except RuntimeError as err:
-        log.write(f"the kernel server did not start ({err}): each chapter's kernel starts "
-                  "on its own\n")
-        return None
+        return _without_server(log, err)
+
+
+def _without_server(log, err: Exception) -> None:
+    log.write(f"the kernel server did not start ({err}): each chapter's kernel starts on "
+              "its own\n")
 
 
 class _Log:

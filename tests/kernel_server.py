@@ -189,52 +189,49 @@ def _stop(signum, frame):
 
 
 def _loop(listener: socket.socket, parent: int, started: dict[str, str]) -> None:
+    """Serve until the parent is gone (or SIGTERM); kill the kernels still running then."""
+    folder = os.path.dirname(listener.getsockname())
     kernels: dict[socket.socket, int] = {}     # launcher connection: kernel pid
-    buffers: dict[socket.socket, bytes] = {}
+    buffers: dict[socket.socket, bytes] = {}   # a launcher's signals, one per line
     try:
-        _serve(listener, parent, started, kernels, buffers)
+        while os.getppid() == parent:
+            readable, _, _ = select.select([listener, *kernels], [], [], 0.02)
+            for s in readable:
+                if s is listener:
+                    conn, _ = listener.accept()
+                    request, fds = _read_request(conn)
+                    if threading.active_count() != 1:
+                        raise RuntimeError("the kernel server runs threads: it must not fork")
+                    pid = os.fork()
+                    if pid == 0:
+                        _child(request, fds, [listener, conn, *kernels], folder, started)
+                    for fd in fds:
+                        os.close(fd)
+                    kernels[conn], buffers[conn] = pid, b""
+                    continue
+                chunk = s.recv(64)
+                if not chunk:                  # the launcher is gone (killed): so is its kernel
+                    _kill(kernels[s])
+                    continue
+                buffers[s] += chunk
+                *signals, buffers[s] = buffers[s].split(b"\n")
+                for signum in signals:
+                    try:
+                        os.kill(kernels[s], int(signum))
+                    except ProcessLookupError:
+                        pass
+            for conn, pid in list(kernels.items()):
+                done, status = os.waitpid(pid, os.WNOHANG)
+                if done:
+                    try:
+                        conn.sendall(b"%d\n" % os.waitstatus_to_exitcode(status))
+                    except OSError:
+                        pass
+                    conn.close()
+                    del kernels[conn], buffers[conn]
     finally:
         for pid in kernels.values():
             _kill(pid)
-
-
-def _serve(listener, parent, started, kernels, buffers) -> None:
-    folder = os.path.dirname(listener.getsockname())
-    while os.getppid() == parent:
-        readable, _, _ = select.select([listener, *kernels], [], [], 0.02)
-        for s in readable:
-            if s is listener:
-                conn, _ = listener.accept()
-                request, fds = _read_request(conn)
-                if threading.active_count() != 1:
-                    raise RuntimeError("the kernel server runs threads: it must not fork")
-                pid = os.fork()
-                if pid == 0:
-                    _child(request, fds, [listener, conn, *kernels], folder, started)
-                for fd in fds:
-                    os.close(fd)
-                kernels[conn], buffers[conn] = pid, b""
-                continue
-            chunk = s.recv(64)
-            if not chunk:                      # the launcher is gone (killed): so is its kernel
-                _kill(kernels[s])
-                continue
-            buffers[s] += chunk
-            *signals, buffers[s] = buffers[s].split(b"\n")
-            for signum in signals:
-                try:
-                    os.kill(kernels[s], int(signum))
-                except ProcessLookupError:
-                    pass
-        for conn, pid in list(kernels.items()):
-            done, status = os.waitpid(pid, os.WNOHANG)
-            if done:
-                try:
-                    conn.sendall(b"%d\n" % os.waitstatus_to_exitcode(status))
-                except OSError:
-                    pass
-                conn.close()
-                del kernels[conn], buffers[conn]
 
 
 def _kill(pid: int) -> None:
