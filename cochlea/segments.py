@@ -151,7 +151,9 @@ def _plate(delta: float, bm_width: float, ny_bm: int):
     return sl, _seal(kappa), _seal(phi), radial_eigenvalue(sl)
 
 
-#: Slices of more DOFs than this are solved as band matrices (:func:`_plate_solve`).
+#: Slices of more DOFs than this are solved as band matrices (:func:`_plate_solve`): for 512
+#: slices, measured, 22 DOFs (the paper's ``ny_bm = 4``) 6.5 ms batched dense against 9.8 ms
+#: banded, 46 DOFs (``ny_bm = 8``) 41 ms against 27 ms.
 BANDED_FROM = 32
 
 
@@ -181,12 +183,14 @@ def _plate_band(delta: float, bm_width: float, ny_bm: int):
 _gbsv = scipy.linalg.lapack.get_lapack_funcs(("gbsv",), dtype=np.complex128)[0]
 
 
-def _plate_solve(sl, key, alpha: np.ndarray, beta: float) -> np.ndarray:
-    """``A(n)^-1 S`` for every slice, ``A(n) = alpha_n K - beta M`` (``S``: the coupling):
+def _plate_solve(key: tuple, alpha: np.ndarray, beta: float) -> np.ndarray:
+    """``A(n)^-1 S`` for every slice, ``A(n) = alpha_n K - beta M`` (``S``: the coupling) of
+    the slice of :func:`_plate` ``(*key)`` (``key``: segment length, BM width, ``ny_bm``):
     one batched LU of the dense slices when they are small, else one banded LU (LAPACK
     ``gbsv``, partial pivoting within the band) per slice, of the slice reordered to a band
     of half-width 11 (:func:`_plate_band`): on 64 x 32 (190 DOFs) 0.32 s instead of 0.91 s
     for 512 slices, equal to round-off."""
+    sl = _plate(*key)[0]
     n = sl.stiffness.shape[0]
     if n <= BANDED_FROM:
         a = alpha[:, None, None] * sl.stiffness - beta * sl.mass
@@ -480,7 +484,7 @@ def _assemble(model: BoxModel, mesh: Mesh, frequency: float, x: np.ndarray,
     alpha = plate_stiffness(model, x, frequency) / kappa_radial
     beta = omega**2 * model.bm_mass
     key = (mesh.spacing(model), model.bm_width, mesh.ny_bm)
-    recovery = -model.chambers * _plate_solve(sl, key, alpha, beta)
+    recovery = -model.chambers * _plate_solve(key, alpha, beta)
     bm = (omega**2 * model.rho) * (sl.coupling.T @ recovery)
     nodes = mesh.bm_face_nodes
     bm_index = np.concatenate([nodes, nodes + mesh.n_face])
