@@ -61,17 +61,31 @@ def _run(nb, env=None):
     return nb
 
 
-def _probe(env=None) -> dict:
+#: Cells whose outputs the two kinds of kernel must give alike: text, stderr, a PNG, a glue.
+OUTPUTS = ("%matplotlib inline\nimport matplotlib.pyplot as plt\nfrom myst_nb import glue",
+           "import sys; print('out'); print('err', file=sys.stderr)",
+           "fig, ax = plt.subplots(figsize=(2, 1)); ax.plot([0, 1]); fig",
+           "glue('x', 2.5)")
+
+
+@pytest.fixture(scope="module")
+def both(server):
+    """One notebook, :data:`OUTPUTS` then the :data:`PROBE`, in an ordinary kernel and in a
+    forked one: ``(ordinary, forked)``, each ``(outputs of OUTPUTS, the probe's dict)``."""
     # what the chapters import, so that both kernels have run the same module-level code
     # (a module's warning filters, say: the server's are there before a chapter imports it)
     imports = f"import importlib\nfor _m in {kernel_server.PRELOAD!r}:\n" \
               "    importlib.import_module(_m)\ndel importlib, _m"
-    nb = _run(_notebook("%matplotlib inline", imports, PROBE), env)
-    return json.loads(nb.cells[-1].outputs[0]["text"])
+    runs = []
+    for env in (None, server.env({})):
+        nb = _run(_notebook(*OUTPUTS, imports, PROBE), env)
+        runs.append(([c.outputs for c in nb.cells[:len(OUTPUTS)]],
+                     json.loads(nb.cells[-1].outputs[0]["text"])))
+    return runs
 
 
-def test_a_forked_kernel_looks_like_an_ordinary_one(server):
-    ordinary, forked = _probe(), _probe(server.env({}))
+def test_a_forked_kernel_looks_like_an_ordinary_one(both):
+    (_, ordinary), (_, forked) = both
     for key in ordinary:
         if key == "env":
             continue
@@ -80,14 +94,10 @@ def test_a_forked_kernel_looks_like_an_ordinary_one(server):
     assert forked["names"] == ordinary["names"]      # nothing of the server's in the namespace
 
 
-def test_its_outputs_are_an_ordinary_kernels(server):
-    cells = ("%matplotlib inline\nimport matplotlib.pyplot as plt\nfrom myst_nb import glue",
-             "import sys; print('out'); print('err', file=sys.stderr)",
-             "fig, ax = plt.subplots(figsize=(2, 1)); ax.plot([0, 1]); fig",
-             "glue('x', 2.5)")
-    outputs = [[c.outputs for c in _run(_notebook(*cells), env).cells]
-               for env in (None, server.env({}))]
-    assert outputs[0] == outputs[1]
+def test_its_outputs_are_an_ordinary_kernels(both):
+    (ordinary, _), (forked, _) = both
+    assert any("image/png" in o.get("data", {}) for o in ordinary[2])
+    assert forked == ordinary
 
 
 def test_each_chapter_gets_a_fresh_process(server):
