@@ -380,8 +380,9 @@ def _bm_parts(seg: Segments, n: int):
 
 
 def _real_times(a: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """``a @ p`` for a real matrix ``a`` and complex ``p (..., n, m)``, as two real products
-    (``a @ p`` would first copy ``a`` to complex: 0.6 GB on a 64 x 32 face)."""
+    """``a @ p`` for a real matrix ``a`` and complex ``p (..., n, m)``, as one real product
+    with ``p``'s real and imaginary parts side by side (``a @ p`` would first copy ``a`` to
+    complex: 0.6 GB on a 64 x 32 face)."""
     shape = p.shape
     q = np.moveaxis(p, -2, 0).reshape(shape[-2], -1)          # (n, ... m)
     out = a @ np.concatenate([q.real, q.imag], axis=1)         # one pass over a
