@@ -5,7 +5,8 @@ One build, run by :func:`build`, in two overlapping steps:
 1. :func:`execute_chapters` executes every notebook chapter afresh into MyST-NB's cache
    (``book/_build/.jupyter_cache``, emptied first): first the chapters in :data:`ALONE`
    (they time the machine) with nothing else running, then the others two at a time (one
-   per core; each kernel with one BLAS thread), longest first by the last build's timings
+   per core; each kernel with one BLAS thread; the same two worker processes for both runs,
+   the second started beside the timing chapter), longest first by the last build's timings
    (on a fresh clone by the typical ones, ``tests/chapter_seconds.json``). The others'
    kernels are forked from one process that has imported their libraries
    (:mod:`kernel_server`, started beside the timing chapter): each is still a fresh process.
@@ -54,6 +55,7 @@ import subprocess
 import sys
 import threading
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -198,11 +200,16 @@ def read_chapter(path: Path):
     return read_myst_markdown_notebook(text, add_source_map=True, path=str(path))
 
 
-def _execute_one(path: str, cwd: str, timeout: int) -> tuple[str, str | None, float, str | None]:
-    """Execute one chapter (in a worker process): its path, notebook JSON, seconds, error."""
+def _execute_one(path: str, cwd: str, timeout: int, env: dict[str, str] | None = None,
+                 ) -> tuple[str, str | None, float, str | None]:
+    """Execute one chapter (in a worker process): its path, notebook JSON, seconds, error.
+    ``env``: the environment of its kernel (the worker's own, replaced), if given."""
     import nbformat
     from jupyter_cache.executors.utils import single_nb_execution
 
+    if env is not None:
+        os.environ.clear()
+        os.environ.update(env)
     nb = read_chapter(Path(path))
     # the kernel is stopped at once when the chapter is done ("immediate"): its outputs are
     # all received by then, and a graceful shutdown waits in 0.1 s polls for it to exit
@@ -212,6 +219,23 @@ def _execute_one(path: str, cwd: str, timeout: int) -> tuple[str, str | None, fl
     if result.err is not None:
         return path, None, result.time, result.exc_string or repr(result.err)
     return path, nbformat.writes(nb), result.time, None
+
+
+def _warm_up() -> None:
+    """Import what :func:`_execute_one` needs (in a worker that has nothing to do yet)."""
+    import jupyter_cache.executors.utils  # noqa: F401
+    import myst_nb.core.read  # noqa: F401
+    import nbformat  # noqa: F401
+
+
+def _pool(workers: int, env: dict[str, str], stderr: str | None):
+    """The chapters' worker processes: spawned, not forked (this process runs threads: the
+    log's pump of Sphinx's output, see :func:`build`; a fork taken while one of them holds a
+    lock deadlocks the child), each started when a task finds no idle worker."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    return ProcessPoolExecutor(max_workers=workers, mp_context=SPAWN, initializer=_set_env,
+                               initargs=(env, stderr))
 
 
 def typical_seconds() -> dict[str, float]:
@@ -267,7 +291,7 @@ def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int 
                      env: dict[str, str] | None = None,
                      last: dict[str, float] | None = None,
                      only: list[str] | None = None, clear: bool = True,
-                     ready: Path | None = None) -> Execution:
+                     ready: Path | None = None, pool=None) -> Execution:
     """Execute every notebook chapter of ``book`` once and store it in MyST-NB's cache.
 
     ``last``: each chapter's execution time in the last build (s), to start the longest
@@ -277,8 +301,10 @@ def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int 
     which each chapter leaves ``<page>`` once it is in the cache, or ``<page>.failed`` (its
     traceback) -- what the book's ``cached_outputs`` extension waits for when Sphinx reads
     the pages while the chapters execute (:func:`build`). ``log`` may be written from
-    other threads too: each line is written whole."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    other threads too: each line is written whole. ``pool``: the worker processes to use
+    (:func:`_pool`; ``workers`` is then not used), each chapter executed with ``env`` as its
+    environment; default: a pool for each run, with ``env`` added to its environment."""
+    from concurrent.futures import as_completed
 
     import nbformat
     from jupyter_cache import get_cache
@@ -323,15 +349,13 @@ def execute_chapters(book: Path = BOOK, *, workers: int = WORKERS, timeout: int 
         runs = [(list(only), workers)]
     cwd = str(book)
     stderr = getattr(log, "name", None)
-    init = {"initializer": _set_env, "initargs": (env or {}, stderr)}
     for run, n in runs:
         if not run:
             continue
-        # spawned, not forked: this process runs threads (the log's pump of Sphinx's output,
-        # see build), and a fork taken while one of them holds a lock deadlocks the child
-        with ProcessPoolExecutor(max_workers=max(1, min(n, len(run))), mp_context=SPAWN,
-                                 **init) as pool:
-            futures = [pool.submit(_execute_one, str(paths[p]), cwd, timeout) for p in run]
+        with (nullcontext(pool) if pool is not None
+              else _pool(max(1, min(n, len(run))), env or {}, stderr)) as workers_:
+            futures = [workers_.submit(_execute_one, str(paths[p]), cwd, timeout,
+                                       env if pool is not None else None) for p in run]
             for future in as_completed(futures):
                 collect(future)
     out.wall = time.monotonic() - t0
@@ -531,8 +555,14 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
             # an ordinary kernel (Sphinx's start-up shares that core): the other chapters'
             # kernels are forked from it
             server = _kernel_server(book, Path(cmd[0]), env, fh, wait=False)
-            options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo,
-                           env=env)
+            options = dict(timeout=_config_timeout(book), log=fh, progress=progress or echo)
+            # one pool for both runs: its second worker is started, and imports, beside the
+            # timing chapter once the kernel server's imports are done
+            pool = _pool(WORKERS, env, raw.name)
+            warmed: list = []
+            warming = threading.Thread(
+                target=lambda: warmed.extend([_ready(server, fh), pool.submit(_warm_up)]),
+                daemon=True)
         fh.write("$ " + " ".join([str(jupyter_book()), *args]) + "\n")
         with subprocess.Popen(cmd, cwd=book.parent, env=sphinx_env if execute else env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -565,16 +595,17 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                 if execute:
                     # Sphinx starts up meanwhile (one core, while the timing chapter's kernel
                     # starts) and waits for GO_NAME before it reads a page
-                    first = execute_chapters(book, only=alone, workers=1, clear=True,
-                                             **options)
+                    warming.start()
+                    first = execute_chapters(book, only=alone, clear=True, pool=pool,
+                                             env=env, **options)
                     seconds_run.update(first.seconds)
+                    warming.join()
+                    server = warmed[0]
                     if not first.errors:
                         (ready / GO_NAME).touch()
-                        server = _ready(server, fh)
-                        if server is not None:
-                            options["env"] = server.env(env)
-                        second = execute_chapters(book, only=parallel, workers=WORKERS,
-                                                  clear=False, ready=ready, **options)
+                        second = execute_chapters(
+                            book, only=parallel, clear=False, ready=ready, pool=pool,
+                            env=env if server is None else server.env(env), **options)
                         seconds_run.update(second.seconds)
                     errors = first.errors or second.errors
                     if errors:
@@ -591,8 +622,10 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                 returncode = proc.wait()
                 if watchdog is not None:
                     watchdog.cancel()
-                if execute and server is not None:
-                    server.close()
+                if execute:
+                    pool.shutdown(cancel_futures=True)
+                    if server is not None:
+                        server.close()
         if timed_out.is_set():
             fh.write(f"\nkilled after {timeout} s\n")
             returncode = returncode or -9

@@ -226,6 +226,31 @@ def test_sphinx_reads_while_the_chapters_execute_after_the_timing_chapter(tmp_pa
     assert order.split() == ["intro", "two"] or order.split() == ["two", "intro"]
 
 
+def test_one_pool_of_workers_executes_the_timing_chapter_and_then_the_others(tmp_path,
+                                                                          monkeypatch):
+    """Both runs share the build's worker processes, the second started (and warmed up)
+    beside the timing chapter, so the others start at once when it is done."""
+    book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "y = 2", "performance": "z = 3"})
+    (book / "_config.yml").write_text("title: t\n")
+    monkeypatch.setattr(book_build, "jupyter_book",
+                        lambda: _fake_waiting_jupyter_book(tmp_path, "two"))
+    pools, tasks = [], []
+    real = book_build._pool
+
+    def counted(*args):
+        pool = real(*args)
+        submit = pool.submit
+        pool.submit = lambda fn, *a: tasks.append(fn.__name__) or submit(fn, *a)
+        pools.append(pool)
+        return pool
+
+    monkeypatch.setattr(book_build, "_pool", counted)
+    result = book_build.build(echo=False, book=book)
+    assert result.returncode == 0, result.log.read_text()
+    assert len(pools) == 1 and pools[0]._max_workers == book_build.WORKERS
+    assert tasks == ["_execute_one", "_warm_up", "_execute_one", "_execute_one"]
+
+
 def test_a_chapter_failing_while_sphinx_reads_stops_the_build(tmp_path, monkeypatch):
     book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "1 / 0"})
     (book / "_config.yml").write_text("title: t\n")
