@@ -215,14 +215,73 @@ def _execute_one(path: str, cwd: str, timeout: int, env: dict[str, str] | None =
     # all received by then, and a graceful shutdown waits in 0.1 s polls for it to exit
     result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=False,
                                  extra_arguments=list(KERNEL_ARGUMENTS),
-                                 shutdown_kernel="immediate")
+                                 shutdown_kernel="immediate",
+                                 kernel_manager_class=_kernel_manager_class())
     if result.err is not None:
         return path, None, result.time, result.exc_string or repr(result.err)
     return path, nbformat.writes(nb), result.time, None
 
 
+async def _read_to_idle(iopub, msg_id: str, wait: float = 0.2) -> bool:
+    """Read IOPub messages up to the kernel's ``idle`` status for request ``msg_id``: True
+    once it came, False if ``wait`` seconds passed without a message first."""
+    from queue import Empty
+
+    while True:
+        try:
+            msg = await iopub.get_msg(timeout=wait)
+        except Empty:
+            return False
+        if (msg["msg_type"] == "status" and msg["content"].get("execution_state") == "idle"
+                and msg["parent_header"].get("msg_id") == msg_id):
+            return True
+
+
+def _kernel_manager_class():
+    """jupyter_client's kernel manager, whose client is ready as soon as the kernel is.
+
+    jupyter_client's ``wait_for_ready`` sends ``kernel_info`` until a reply comes and one
+    IOPub message shows the IOPub channel connected; then it drains IOPub until 0.2 s pass
+    without a message, a fixed wait at every kernel start. This client instead reads IOPub
+    up to the kernel's ``idle`` status for the request that was answered (the last message
+    that request causes), within the same 0.2 s, and starts over as jupyter_client's does if
+    it does not come (the channel was not yet connected)."""
+    from queue import Empty
+
+    from jupyter_client.asynchronous import AsyncKernelClient
+    from jupyter_client.manager import AsyncKernelManager
+    from traitlets import default
+
+    class ReadyClient(AsyncKernelClient):
+        async def wait_for_ready(self, timeout: float | None = None) -> None:
+            deadline = time.monotonic() + (float("inf") if timeout is None else timeout)
+            while True:
+                self.kernel_info()
+                try:
+                    msg = await self.shell_channel.get_msg(timeout=1)
+                except Empty:
+                    msg = None
+                if (msg is not None and msg["msg_type"] == "kernel_info_reply"
+                        and await _read_to_idle(self.iopub_channel,
+                                                msg["parent_header"]["msg_id"])):
+                    self._handle_kernel_info_reply(msg)
+                    return
+                if not await self._async_is_alive():
+                    raise RuntimeError("Kernel died before replying to kernel_info")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"Kernel didn't respond in {timeout:.0f} seconds")
+
+    class ReadyKernelManager(AsyncKernelManager):
+        @default("client_factory")
+        def _client_factory_default(self):
+            return ReadyClient
+
+    return ReadyKernelManager
+
+
 def _warm_up() -> None:
     """Import what :func:`_execute_one` needs (in a worker that has nothing to do yet)."""
+    _kernel_manager_class()
     import jupyter_cache.executors.utils  # noqa: F401
     import myst_nb.core.read  # noqa: F401
     import nbformat  # noqa: F401

@@ -372,3 +372,40 @@ def test_the_fast_exit_keeps_the_status_and_the_output(tmp_path, body, status, s
                        capture_output=True, text=True, cwd=tmp_path,
                        env={**os.environ, "PYTHONPATH": str(tmp_path)})
     assert (r.returncode, r.stdout, r.stderr.strip()) == (status, "built", stderr)
+
+
+class _Channel:
+    """An IOPub channel that hands out ``messages``, then raises ``Empty`` (no message)."""
+
+    def __init__(self, messages):
+        self.messages, self.waits = list(messages), []
+
+    async def get_msg(self, timeout=None):
+        from queue import Empty
+
+        self.waits.append(timeout)
+        if not self.messages:
+            raise Empty
+        return self.messages.pop(0)
+
+
+def _status(state: str, parent: str) -> dict:
+    return {"msg_type": "status", "content": {"execution_state": state},
+            "parent_header": {"msg_id": parent}}
+
+
+def test_a_kernel_is_ready_at_the_idle_status_of_the_answered_request():
+    """The client reads IOPub up to the idle status of the kernel_info request that was
+    answered (an earlier request's status messages before it are passed over), and no
+    further; without it (IOPub not yet connected) it reports that, to start over."""
+    import asyncio
+
+    messages = [_status("idle", "earlier"), _status("busy", "asked"),
+                {"msg_type": "stream", "content": {}, "parent_header": {"msg_id": "asked"}},
+                _status("idle", "asked"), _status("busy", "later")]
+    channel = _Channel(messages)
+    assert asyncio.run(book_build._read_to_idle(channel, "asked"))
+    assert channel.messages == [_status("busy", "later")]       # left for the client
+    assert channel.waits == [0.2] * 4
+    assert not asyncio.run(book_build._read_to_idle(_Channel([_status("busy", "asked")]),
+                                                    "asked"))
