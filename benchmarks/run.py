@@ -309,6 +309,38 @@ def sweeps_case(n_frequencies: int = 256, n_serial: int = 16, kind: str = "dask"
             "overhead_ratio": sweep_s / solves_s, "n_serial": n_serial, "scaling": out}
 
 
+def stacked_case(n_frequencies: int = 50, repeat: int = 5) -> list[dict]:
+    """``fe.solve_many`` against ``fe.solve`` at each frequency (the fastest of ``repeat``
+    alternating runs each), on the click chapter's 512 x (2 x 2) grid, where the
+    frequencies are eliminated together, and on the paper's, where they are not."""
+    from cochlea import click
+
+    model, out = MODEL, []
+    freqs = click.click_frequencies(20e-3, 10e3)[:n_frequencies]
+    for mesh in (Mesh(nx=512, ny_bm=2, ny_rest=2, nz=2), Mesh()):
+        one, many = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            for f in freqs:
+                fe.solve(model, f, mesh)
+            t1 = time.perf_counter()
+            fe.solve_many(model, freqs, mesh)
+            one.append(t1 - t0)
+            many.append(time.perf_counter() - t1)
+        out.append({"mesh": str(mesh), "n_face": mesh.n_face, "n_frequencies": len(freqs),
+                    "stacked": mesh.n_face <= fe.BATCHED_UP_TO, "solve_s": min(one),
+                    "solve_many_s": min(many)})
+    return out
+
+
+def _print_stacked(rows: list[dict]) -> None:
+    for r in rows:
+        print(f"{r['n_frequencies']} frequencies on {r['n_face']} nodes a face "
+              f"({'stacked' if r['stacked'] else 'one at a time'}): fe.solve each "
+              f"{r['solve_s']:.3f} s, fe.solve_many {r['solve_many_s']:.3f} s "
+              f"({r['solve_s'] / r['solve_many_s']:.2f} times as fast)")
+
+
 def _print_sweeps(r: dict) -> None:
     print(f"\nserial sweep of {r['n_serial']} frequencies: {r['serial_sweep_s']:.2f} s, its "
           f"fe.solve calls {r['sum_of_solves_s']:.2f} s: overhead ratio "
@@ -395,10 +427,15 @@ def main(argv=None) -> int:
                         help="only the sweeps across processes (results_sweeps.json)")
     parser.add_argument("--floor", action="store_true",
                         help="only the floor of an exact FE solve on the paper's grid")
+    parser.add_argument("--stacked", action="store_true",
+                        help="only fe.solve_many against fe.solve at each frequency")
     args = parser.parse_args(argv)
     print(f"Python {sys.version.split()[0]}; paper mesh {Mesh()}")
     if args.floor:
         _print_floor(floor_case())
+        return 0
+    if args.stacked:
+        _print_stacked(stacked_case())
         return 0
     if args.sweeps_only:
         r = sweeps_case(64 if args.quick else 256)
@@ -460,9 +497,11 @@ def main(argv=None) -> int:
               f"{row['fe']['peak_mib']:8.1f}")
     sw = sweeps_case(64 if args.quick else 256)
     _print_sweeps(sw)
+    stacked = stacked_case(repeat=2 if args.quick else 5)
+    _print_stacked(stacked)
     out = Path(__file__).with_name("results.json")
     out.write_text(json.dumps({"paper": paper, "two_chambers": both, "growth": g, **results,
-                               "sweeps": sw}, indent=1))
+                               "sweeps": sw, "stacked": stacked}, indent=1))
     print(f"\nwritten {out}")
     return 0
 

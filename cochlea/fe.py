@@ -6,7 +6,8 @@ are joined face to face into one block-tridiagonal system for the pressures of a
 fluid velocity ``V_s`` (nodal flux ``q = i w rho V_s int N dS``), the pressure is zero on
 the helicotrema face ``x = L``, all other walls are rigid. The system is solved by a
 block elimination (below), then the plate displacements are recovered (Eq. 24) and the modal
-BM velocity formed (Eq. 22).
+BM velocity formed (Eq. 22). :func:`solve_many` solves several frequencies at once (a
+sweep's chunk), on small faces in stacked LAPACK calls.
 
 The solver is a block-tridiagonal (block Thomas) elimination over the faces, with LAPACK's
 partially pivoted LU (``gesv``) on each ``n_face`` square block, each face's blocks assembled
@@ -36,8 +37,9 @@ from .mesh import Mesh
 from .parameters import BoxModel, _check_shapes, _freeze, _seal, check_array, check_instance
 from .segments import Segments, cross_section, plate_modes, resolve, stapes_flux
 
-__all__ = ["FEResult", "solve", "system_matrix", "face_blocks",
-           "block_tridiagonal_solve", "peak", "power_balance", "MODES_FROM"]
+__all__ = ["FEResult", "solve", "solve_many", "system_matrix", "face_blocks",
+           "block_tridiagonal_solve", "peak", "power_balance", "MODES_FROM", "BATCHED_UP_TO",
+           "BATCH_BYTES"]
 
 
 @dataclass(frozen=True)
@@ -266,6 +268,128 @@ def _solve_blocks(seg: Segments) -> np.ndarray:
     return np.vstack([x, np.zeros((1, nf), dtype=complex)])
 
 
+def _solve_blocks_many(segs: list[Segments]) -> np.ndarray:
+    """:func:`_solve_blocks` for several frequencies at once, on one model and mesh.
+
+    The same elimination, each face's step one stacked LAPACK ``gesv`` and one stacked
+    product over the frequencies (numpy's batched ``solve`` and ``matmul``), with the Python
+    work of a face paid once for all of them; equal to :func:`_solve_blocks` to round-off
+    (other LAPACK and BLAS calls, the same operations). Returns the pressures
+    ``(len(segs), nx + 1, n_face)``."""
+    mesh = segs[0].mesh
+    nf, nx, nb, n = mesh.n_face, mesh.nx, mesh.ny_bm + 1, len(segs)
+    f = np.stack([s.fluid for s in segs])      # (n, 2 n_face, 2 n_face), real
+    step = mesh.nz + 1
+    nodes = slice(0, (nb - 1) * step + 1, step)
+    sub = (slice(None), nodes, nodes)
+    inner, up = f[:, :nf, :nf] + f[:, nf:, nf:], f[:, :nf, nf:]
+    bm = np.stack([s.bm for s in segs])        # (n, nx, 2 nb, 2 nb)
+    g = np.empty((nx - 1, n, nf, nf), dtype=complex)
+    y = np.empty((nx, n, nf), dtype=complex)
+    b = np.empty((n, nf, nf + 1), dtype=complex)
+    a = f[:, :nf, :nf].astype(complex)
+    a[sub] += bm[:, 0, :nb, :nb]
+    r = np.array([stapes_flux(s.model, s.frequency, mesh) for s in segs], dtype=complex)
+    for i in range(nx - 1):
+        b[:, :, :nf] = up
+        b[sub] += bm[:, i, :nb, nb:]
+        b[:, :, nf] = r
+        sol = np.linalg.solve(a, b)
+        g[i], y[i] = sol[:, :, :nf], sol[:, :, nf]
+        lower = b[:, :, :nf].transpose(0, 2, 1)
+        a = inner - lower @ g[i]
+        a[sub] += bm[:, i + 1, :nb, :nb] + bm[:, i, nb:, nb:]
+        r = -(lower @ y[i][:, :, None])[:, :, 0]
+    x = np.empty((nx + 1, n, nf), dtype=complex)
+    x[-1] = 0.0
+    x[-2] = np.linalg.solve(a, r[:, :, None])[:, :, 0]
+    for i in range(nx - 2, -1, -1):
+        x[i] = y[i] - (g[i] @ x[i + 1][:, :, None])[:, :, 0]
+    return x.transpose(1, 0, 2)
+
+
+#: :func:`solve_many` eliminates the frequencies together on faces of at most this many
+#: nodes: the measured crossover (one BLAS thread, 512 segments, 16 frequencies: the stacked
+#: elimination 4.2 times as fast on 6 nodes, 1.9 on 15, 1.2 on 21, 0.9 on 28 and 0.75 on the
+#: paper's 45, where one ``gesv`` a face already outweighs the Python work around it).
+BATCHED_UP_TO = 24
+
+#: Bytes of the stacked Schur solutions ``G`` that one batch of :func:`solve_many` holds
+#: (each frequency's: ``16 (nx - 1) n_face^2``, 4.6 MB on 512 segments of 24 nodes).
+BATCH_BYTES = 64 * 2**20
+
+
+def solve_many(model: BoxModel, frequencies, mesh: Mesh | None = None,
+               method: str = "auto") -> list[FEResult]:
+    """The full FE response at each of ``frequencies``: :func:`solve` for each, faster.
+
+    On faces of at most :data:`BATCHED_UP_TO` nodes, with the block elimination
+    (``method="blocks"`` or ``"auto"``), the frequencies are eliminated together, in batches
+    whose stacked Schur solutions fit in :data:`BATCH_BYTES`: each face's step is one
+    stacked LAPACK call over the batch instead of one call for each frequency (the same
+    operations, equal to :func:`solve`'s to round-off). On such small faces the calls' own
+    cost outweighs their work, so this is up to several times faster (a sweep's chunk,
+    :func:`cochlea.sweeps.sweep`, on a coarse cross-section). Larger faces are solved one
+    frequency at a time.
+
+    Parameters
+    ----------
+    model : BoxModel
+    frequencies : sequence of float
+        Hz, each finite and positive; at least one.
+    mesh : Mesh, optional
+        The grid (default ``Mesh()``, the paper's).
+    method : str
+        As for :func:`solve`.
+
+    Returns
+    -------
+    list of FEResult
+        One for each frequency, in order; each equal to ``solve(model, f, mesh, method)``
+        to round-off.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe
+    >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
+    >>> results = fe.solve_many(BoxModel(bm_mass=0.2), [500.0, 1000.0], mesh)
+    >>> [round(fe.peak(r.x, r.v_bm)[0] * 1e3, 1) for r in results]   # peak places, mm
+    [22.2, 17.3]
+    """
+    check_instance("model", model, BoxModel)
+    mesh = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
+    freqs = check_array("frequencies", frequencies, ndim=1)
+    if len(freqs) == 0 or np.any(freqs <= 0):
+        raise ValueError(f"frequencies must be at least one frequency, each > 0 Hz, got "
+                         f"{frequencies!r}")
+    if method not in ("auto", "modes", "blocks"):
+        raise ValueError(f"method must be 'auto', 'modes' or 'blocks', got {method!r}")
+    if _choose(method, mesh) == "modes" or mesh.n_face > BATCHED_UP_TO:
+        return [solve(model, float(f), mesh, method) for f in freqs]
+    ducts.check_memory(mesh, "blocks")
+    batch = max(1, BATCH_BYTES // (16 * (mesh.nx - 1) * mesh.n_face ** 2))
+    out: list[FEResult] = []
+    for start in range(0, len(freqs), batch):
+        segs = [resolve(model, float(f), mesh, "fe.solve_many")
+                for f in freqs[start:start + batch]]
+        for seg, pressure in zip(segs, _solve_blocks_many(segs), strict=True):
+            out.append(_result(seg, pressure))
+    return out
+
+
+def _result(segments: Segments, pressure: np.ndarray) -> FEResult:
+    """The :class:`FEResult` of the nodal pressures of ``segments``' system."""
+    if not np.all(np.isfinite(pressure)):
+        raise ValueError(
+            f"the FE system at frequency={segments.frequency!r} Hz gave a non-finite solution "
+            "(singular system?)"
+        )
+    w = segments.bm_displacement(pressure[:-1], pressure[1:])
+    v = segments.modal_velocity(w)
+    return FEResult(x=segments.x, v_bm=_seal(v), pressure=_seal(pressure), w=_seal(w),
+                    segments=segments)
+
+
 def solve(model: BoxModel | Segments, frequency: float | None = None,
           mesh: Mesh | None = None, method: str = "auto") -> FEResult:
     """The full FE response to a unit stapes velocity.
@@ -329,15 +453,7 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
         pressure = ducts.solve_pressure(ducts.duct_segments(segments)).pressure
     else:
         pressure = _solve_blocks(segments)
-    if not np.all(np.isfinite(pressure)):
-        raise ValueError(
-            f"the FE system at frequency={segments.frequency!r} Hz gave a non-finite solution "
-            "(singular system?)"
-        )
-    w = segments.bm_displacement(pressure[:-1], pressure[1:])
-    v = segments.modal_velocity(w)
-    return FEResult(x=segments.x, v_bm=_seal(v), pressure=_seal(pressure), w=_seal(w),
-                    segments=segments)
+    return _result(segments, pressure)
 
 
 #: Faces of more nodes than this are solved in duct modes by ``method="auto"``: the

@@ -422,8 +422,7 @@ def _solve_chunk(model: BoxModel, frequencies, mesh: Mesh):
     area = cross_section(model, mesh).face_area
     v, p = [], []
     with threadpool_limits(limits=1, user_api="blas"):
-        for f in frequencies:
-            res = fe.solve(model, f, mesh)
+        for res in fe.solve_many(model, frequencies, mesh):
             v.append(res.v_bm)
             p.append(area @ res.pressure[0] / area.sum())
     return np.array(v), np.array(p)

@@ -41,12 +41,13 @@ import threading
 from pathlib import Path
 
 #: What every kernel imports as it starts (ipykernel, its debugger's debugpy, the history's
-#: sqlite3) and what every chapter imports (or its imports import).
+#: sqlite3), what every chapter imports (or its imports import), and the sweeps' xarray and
+#: dask (0.7 s in the frequency chapter, imported here while the other core is free).
 PRELOAD = ("IPython", "ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.debugger",
            "sqlite3", "psutil", "tornado.queues", "numpy", "scipy.linalg", "scipy.sparse",
            "scipy.optimize", "scipy.integrate", "scipy.special", "matplotlib",
            "matplotlib.pyplot", "matplotlib_inline.backend_inline", "myst_nb", "cochlea",
-           "cochlea.plotting")
+           "cochlea.plotting", "xarray", "dask")
 
 #: The kernelspec's command, run as ``python -I -S -c LAUNCHER SOCKET {connection_file}``
 #: (and the options jupyter_client adds, the kernel's: ``KERNEL_ARGUMENTS`` of the build).

@@ -280,6 +280,40 @@ def test_result_copies_writable_caller_arrays(small_result):
     assert res.x is small_result.x   # an already read-only array is kept, not copied
 
 
+# ---- several frequencies at once -----------------------------------------------------------
+@pytest.mark.parametrize("mesh", [SMALL, Mesh(nx=512, ny_bm=2, ny_rest=2, nz=2),
+                                  Mesh()],
+                         ids=["6 nodes", "15 nodes", "45 nodes, one at a time"])
+def test_solve_many_equals_solve_at_each_frequency(mesh):
+    """The stacked elimination (faces of at most BATCHED_UP_TO nodes) does the arithmetic
+    of one solve for each frequency: every result equals fe.solve's to round-off."""
+    freqs = [300.0, 1000.0, 4000.0, 9000.0]
+    many = fe.solve_many(FE_READING, freqs, mesh)
+    assert [r.segments.frequency for r in many] == freqs
+    for f, got in zip(freqs, many, strict=True):
+        ref = fe.solve(FE_READING, f, mesh)
+        for name in ("pressure", "w", "v_bm"):
+            a, b = getattr(got, name), getattr(ref, name)
+            assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max(), name
+        assert not got.pressure.flags.writeable
+
+
+def test_solve_many_splits_the_frequencies_into_batches_that_fit(monkeypatch):
+    """A batch's stacked Schur solutions stay within BATCH_BYTES: here two frequencies a
+    batch, five frequencies, the same results as one batch."""
+    freqs = [400.0, 800.0, 1600.0, 3200.0, 6400.0]
+    whole = fe.solve_many(PAPER, freqs, SMALL)
+    sizes = []
+    real = fe._solve_blocks_many
+    monkeypatch.setattr(fe, "_solve_blocks_many", lambda segs: sizes.append(len(segs))
+                        or real(segs))
+    monkeypatch.setattr(fe, "BATCH_BYTES", 2 * 16 * (SMALL.nx - 1) * SMALL.n_face ** 2)
+    split = fe.solve_many(PAPER, freqs, SMALL)
+    assert sizes == [2, 2, 1]
+    for a, b in zip(whole, split, strict=True):
+        assert np.array_equal(a.pressure, b.pressure)
+
+
 # ---- bad input to every public function ---------------------------------------------------
 def _bad_calls(seg, res):
     diag, upper = fe.face_blocks(seg)
@@ -307,10 +341,22 @@ def _bad_calls(seg, res):
                              segments=seg), ValueError, r"v_bm must have shape \(256,\)"),
         (lambda: fe.FEResult(x=res.x, v_bm=res.v_bm, pressure=res.pressure, w=res.w,
                              segments=None), TypeError, r"segments must be the Segments of"),
+        (lambda: fe.solve_many(seg, [1000.0]), TypeError, r"model must be a BoxModel"),
+        (lambda: fe.solve_many(PAPER, [], SMALL), ValueError,
+         r"frequencies must be at least one frequency, each > 0 Hz, got \[\]"),
+        (lambda: fe.solve_many(PAPER, [1000.0, -1.0], SMALL), ValueError,
+         r"frequencies must be at least one frequency, each > 0 Hz"),
+        (lambda: fe.solve_many(PAPER, [1000.0, np.nan], SMALL), ValueError,
+         r"frequencies must be finite"),
+        (lambda: fe.solve_many(PAPER, 1000.0, SMALL), ValueError,
+         r"frequencies must be a 1D array"),
+        (lambda: fe.solve_many(PAPER, [1000.0], "mesh"), TypeError, r"mesh must be a Mesh"),
+        (lambda: fe.solve_many(PAPER, [1000.0], SMALL, "lu"), ValueError,
+         r"method must be 'auto', 'modes' or 'blocks', got 'lu'"),
     ]
 
 
-@pytest.mark.parametrize("case", range(16))
+@pytest.mark.parametrize("case", range(23))
 def test_bad_input_names_the_argument(small_segments, small_result, case):
     call, error, pattern = _bad_calls(small_segments, small_result)[case]
     with pytest.raises(error, match=pattern):

@@ -67,8 +67,12 @@ def test_sweep_matches_single_solves(serial):
 
     assert serial.v_bm.dims == ("frequency", "x") and serial.x.attrs["units"] == "m"
     assert serial.frequency.attrs["units"] == "Hz" and serial.attrs["model_chambers"] == 2
-    np.testing.assert_array_equal(serial.v_bm.values[2], fe.solve(FE_READING, FREQS[2],
-                                                                  SMALL).v_bm)
+    # the sweep's chunks are fe.solve_many's stacked elimination: bit for bit its results,
+    # and fe.solve's to round-off (the same arithmetic in stacked LAPACK calls)
+    many = fe.solve_many(FE_READING, FREQS, SMALL)
+    np.testing.assert_array_equal(serial.v_bm.values, [r.v_bm for r in many])
+    one = fe.solve(FE_READING, FREQS[2], SMALL).v_bm
+    np.testing.assert_allclose(serial.v_bm.values[2], one, rtol=0, atol=1e-13 * abs(one).max())
 
 
 def test_sweep_on_a_process_pool_equals_serial(serial):
@@ -133,9 +137,11 @@ def fe_wkb():
 
 
 def test_fe_and_wkb_shares_the_fe_sweep(fe_wkb, serial):
-    # the FE column is the sweep's (the same segments, the same solve)
+    # the FE column is the sweep's: the same segments, solved one frequency at a time (the
+    # sweep stacks them, fe.solve_many), so equal to round-off
     n = int(np.argmin(np.abs(serial.x.values - 15e-3)))
-    np.testing.assert_array_equal(fe_wkb.fe, serial.v_bm.values[:, n])
+    ref = serial.v_bm.values[:, n]
+    np.testing.assert_allclose(fe_wkb.fe, ref, rtol=0, atol=1e-13 * abs(ref).max())
     assert fe_wkb.x == serial.x.values[n]
 
 
