@@ -319,7 +319,8 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     two are one, a double eigenvalue of the segment's transfer matrix. That point is found
     here directly, on a single segment at a continuous position ``x``: the squared
     difference of the two wavenumbers, an analytic function of ``(x, zeta)``, is driven to
-    zero (``scipy.optimize.least_squares``), following the pair from the guess. It is an
+    zero (``scipy.optimize.least_squares``, its Jacobian by Broyden's secant updates after
+    differences at the start), following the pair from the guess. It is an
     independent route to the threshold (no tracking along 512 segments), and cheap enough
     for refined cross-sections.
 
@@ -355,26 +356,30 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         raise ValueError(f"guess must have 0 <= x <= L, zeta > 0 and k_a != k_b, got {guess!r}")
     scale = abs(ka) + abs(kb)
     state = {"pair": (ka, kb)}
+    pairs: dict[tuple[float, float], tuple[complex, complex]] = {}
     # the fluid part of the segment, the same at every place and damping (built once)
     like = segment_stiffness(model, frequency, mesh, centres=[x0])
 
     def pair_at(p):
-        k = _segment_waves(model.replace(damping_ratio=float(p[1])), frequency, mesh,
-                           float(p[0]) * model.length, like)
-        i = int(np.argmin(np.abs(k - state["pair"][0])))
-        d = np.abs(k - state["pair"][1])
-        d[i] = np.inf
-        j = int(np.argmin(d))
-        return k[i], k[j]
+        key = (float(p[0]), float(p[1]))
+        if key not in pairs:            # each point's segment solved once
+            k = _segment_waves(model.replace(damping_ratio=key[1]), frequency, mesh,
+                               key[0] * model.length, like)
+            i = int(np.argmin(np.abs(k - state["pair"][0])))
+            d = np.abs(k - state["pair"][1])
+            d[i] = np.inf
+            pairs[key] = k[i], k[int(np.argmin(d))]
+        return pairs[key]
 
     def residual(p):
         a, b = pair_at(p)
         state["pair"] = (a, b)
         d = (a - b) ** 2 / scale**2
-        return [d.real, d.imag]
+        return np.array([d.real, d.imag])
 
-    sol = least_squares(residual, [x0 / model.length, z0], bounds=([0.0, 1e-3], [1.0, 2.0]),
-                        xtol=1e-12, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    sol = least_squares(residual, [x0 / model.length, z0], jac=_Secant(residual, 2.0),
+                        bounds=([0.0, 1e-3], [1.0, 2.0]), xtol=1e-12, ftol=1e-15, gtol=1e-15,
+                        max_nfev=200)
     a, b = pair_at(sol.x)
     k = 0.5 * (a + b)
     res = float(abs(a - b) / abs(k))
@@ -382,6 +387,37 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         raise RuntimeError(f"exceptional_point: no double eigenvalue found from the guess "
                            f"(x={x0!r} m, zeta={z0!r}); closest |k_a - k_b|/|k| = {res:.2e}")
     return ExceptionalPoint(float(sol.x[0] * model.length), float(sol.x[1]), complex(k), res)
+
+
+class _Secant:
+    """A Jacobian for ``scipy.optimize.least_squares``: forward differences at the first
+    point it is asked for, then Broyden's rank-one update from each point to the next
+    (``J += (dr - J dx) dx^T / dx^T dx``), a secant method. Near the solution it converges
+    superlinearly, as the differences do, without their ``n`` extra evaluations of ``fun``
+    at every step (an evaluation of :func:`exceptional_point` is one segment's waves).
+    ``upper``: the largest parameter value, which a forward step must not cross (it steps
+    backwards there)."""
+
+    def __init__(self, fun, upper: float):
+        self.fun, self.upper, self.last = fun, upper, None
+
+    def __call__(self, p):
+        p = np.asarray(p, dtype=float)
+        r = self.fun(p)
+        if self.last is None:
+            jac = np.empty((len(r), len(p)))
+            for j in range(len(p)):
+                h = np.sqrt(np.finfo(float).eps) * max(1.0, abs(p[j]))
+                h = -h if p[j] + h > self.upper else h
+                q = p.copy()
+                q[j] += h
+                jac[:, j] = (self.fun(q) - r) / h
+        else:
+            q, s, jac = self.last
+            dx, dr = p - q, r - s
+            jac = jac + np.outer(dr - jac @ dx, dx) / (dx @ dx)
+        self.last = p.copy(), r, jac
+        return jac
 
 
 # ---- the sweep engine ---------------------------------------------------------------------

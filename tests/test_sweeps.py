@@ -317,3 +317,34 @@ def test_failed_chunks_are_reported_with_what_is_kept():
                        r"store=PATH") as info:
         sweeps.sweep(FE_READING, FREQS[:2], SMALL, executor=Failing(), chunk_size=1)
     assert isinstance(info.value.__cause__, MemoryError) and info.value.store is None
+
+
+def test_the_secant_jacobian_finds_the_root_of_differences_in_fewer_evaluations():
+    """exceptional_point's Jacobian (differences once, then Broyden's updates): on a smooth
+    two-dimensional system it reaches the root that forward differences at every step
+    reach, with fewer evaluations of the function, and steps back at the upper bound."""
+    from scipy.optimize import least_squares
+
+    root = np.array([0.6, 0.17])
+
+    def counted():
+        calls = []
+
+        def fun(p):
+            calls.append(p.copy())
+            d = p - root
+            return np.array([d[0] + 2 * d[1] + d[0] * d[1], np.sin(d[0]) - d[1] + d[1] ** 2])
+
+        return fun, calls
+
+    fun, calls_fd = counted()
+    fd = least_squares(fun, [0.5, 0.3], bounds=([0, 1e-3], [1, 2]), xtol=1e-12, ftol=1e-15,
+                       gtol=1e-15)
+    fun, calls_secant = counted()
+    secant = least_squares(fun, [0.5, 0.3], jac=sweeps._Secant(fun, 2.0),
+                           bounds=([0, 1e-3], [1, 2]), xtol=1e-12, ftol=1e-15, gtol=1e-15)
+    assert np.allclose(fd.x, root, atol=1e-12) and np.allclose(secant.x, root, atol=1e-12)
+    assert len(calls_secant) < len(calls_fd)
+    fun, calls = counted()
+    sweeps._Secant(fun, 2.0)(np.array([0.5, 2.0]))          # at the bound: a backward step
+    assert calls[-1][1] < 2.0 and calls[-2][0] > 0.5
