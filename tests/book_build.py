@@ -77,6 +77,10 @@ EXECUTED = re.compile(r"^(?P<path>\S+?)(?:\.md|\.ipynb): Executed notebook in "
 CACHE_NAME = ".jupyter_cache"   # MyST-NB's default cache, book/_build/.jupyter_cache
 ALONE = ("performance",)        # chapters that measure timings: no other chapter beside them
 WORKERS = 2                     # chapters executed at once (this machine's cores)
+# Sphinx and the kernel server (and so every chapter's kernel but the timing chapter's, forked
+# from it) run this much nicer than the build: their start-up yields the cores to the timing
+# chapter's, which starts 0.9 s sooner (measured; they all share this niceness afterwards)
+NICENESS = 10
 READY_VAR = "COCHLEA_BOOK_READY"  # tells book/_ext/cached_outputs.py where READY_NAME is
 READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) per chapter
 ORDER_NAME = "order"            # ... and the order in which the chapters are executed
@@ -523,7 +527,16 @@ def _kernel_server(book: Path, python: Path, env: dict[str, str], log,
                                           wait=False)
     except OSError as err:
         return _without_server(log, err)
+    _yield(server.process.pid)
     return _ready(server, log) if wait else server
+
+
+def _yield(pid: int) -> None:
+    """Make process ``pid`` :data:`NICENESS` nicer (where the system allows it)."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, pid, os.getpriority(os.PRIO_PROCESS, pid) + NICENESS)
+    except (AttributeError, OSError):       # no setpriority here, or not allowed
+        pass
 
 
 def _ready(server: kernel_server.Server | None, log) -> kernel_server.Server | None:
@@ -564,7 +577,8 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
 
     ``execute`` (default): execute the chapters (:func:`execute_chapters`): the
     :data:`ALONE` ones (they time the machine) first, with only Sphinx's start-up beside
-    them (it reads no page until they are done), then the others, :data:`WORKERS` at a time,
+    them (it reads no page until they are done; it and the kernel server run
+    :data:`NICENESS` nicer), then the others, :data:`WORKERS` at a time,
     while Sphinx reads the pages,
     longest first; the book's ``cached_outputs`` extension reads them in that order and
     waits for each to be in the cache (``COCHLEA_BOOK_READY``, the folder of
@@ -627,6 +641,8 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               errors="replace") as proc:
             assert proc.stdout is not None
+            if execute:
+                _yield(proc.pid)
 
             def pump():
                 for line in proc.stdout:

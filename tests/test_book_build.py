@@ -251,6 +251,32 @@ def test_one_pool_of_workers_executes_the_timing_chapter_and_then_the_others(tmp
     assert tasks == ["_execute_one", "_warm_up", "_execute_one", "_execute_one"]
 
 
+def test_sphinx_and_the_forked_kernels_yield_the_cores_to_the_timing_chapter(tmp_path,
+                                                                           monkeypatch):
+    """Sphinx and the kernel server, and so the other chapters' kernels, run NICENESS nicer
+    than the build (at most 19); the timing chapter's kernel does not."""
+    from jupyter_cache import get_cache
+
+    show = "import os; print(os.getpriority(os.PRIO_PROCESS, 0))  # {}"  # distinct cells
+    book = _chapter_book(tmp_path, {p: show.format(p) for p in ("intro", "performance")})
+    (book / "_config.yml").write_text("title: t\n")
+    script = _fake_waiting_jupyter_book(tmp_path, "intro")
+    text = script.read_text().replace("echo go\n", "echo go\necho nice=$(nice)\n")
+    script.write_text(text)
+    monkeypatch.setattr(book_build, "jupyter_book", lambda: script)
+    result = book_build.build(echo=False, book=book)
+    log = result.log.read_text()
+    assert result.returncode == 0, log
+    base = os.getpriority(os.PRIO_PROCESS, 0)
+    nicer = min(base + book_build.NICENESS, 19)
+    assert f"\nnice={nicer}\n" in log
+    cache = get_cache(str(book / "_build" / book_build.CACHE_NAME))
+    for page, niceness in (("intro", nicer), ("performance", base)):
+        record = cache.match_cache_notebook(book_build.read_chapter(book / f"{page}.md"))
+        nb = cache.get_cache_bundle(record.pk).nb
+        assert nb.cells[-1].outputs[0]["text"].strip() == str(niceness), page
+
+
 def test_a_chapter_failing_while_sphinx_reads_stops_the_build(tmp_path, monkeypatch):
     book = _chapter_book(tmp_path, {"intro": "x = 1", "two": "1 / 0"})
     (book / "_config.yml").write_text("title: t\n")
