@@ -38,6 +38,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import traceback
 from pathlib import Path
 
 #: What every kernel imports as it starts (ipykernel, its debugger's debugpy, the history's
@@ -299,4 +300,16 @@ class Server:
 
 
 if __name__ == "__main__":
-    serve(sys.argv[1])
+    # leave without the interpreter's teardown of the preloaded libraries (0.6 s at the end
+    # of every build): the kernels are killed and the socket closed by then
+    try:
+        serve(sys.argv[1])
+        code = 0
+    except SystemExit as e:
+        code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    except BaseException:
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
