@@ -682,6 +682,8 @@ def build(flags: list[str] | tuple[str, ...] = (FULL,), *, echo: bool = True,
                             book, only=parallel, clear=False, ready=ready, pool=pool,
                             env=env if server is None else server.env(env), **options)
                         seconds_run.update(second.seconds)
+                    # every chapter is done: the workers leave while Sphinx writes the pages
+                    pool.shutdown(wait=False)
                     errors = first.errors or second.errors
                     if errors:
                         proc.kill()
