@@ -14,10 +14,9 @@ variable (a plain ``jupyter-book build book``) nothing waits.
 
 **The executed notebooks.** In cache mode MyST-NB 1.4 renders the cached outputs but writes
 the notebook it *read* (no outputs) to ``_build/jupyter_execute/<page>.ipynb``, the file
-that the ``.ipynb`` download (``ipynb_download``) and the notebook tests use. Once every
-page is read, this extension rewrites each of those files as the cached, executed notebook
-(jupyter-cache's own match and merge, keyed on the code cells), so they hold what the pages
-show.
+that the ``.ipynb`` download (``ipynb_download``) and the notebook tests use. As each page
+is read, this extension rewrites that file as the cached, executed notebook (jupyter-cache's
+own match and merge, keyed on the code cells), so they hold what the pages show.
 """
 
 import os
@@ -75,28 +74,27 @@ def _cache_path(app) -> Path:
     return Path(configured) if configured else Path(app.outdir).parent / ".jupyter_cache"
 
 
-def _merge_outputs(app, env):
+def _merge_outputs(app, doctree):
+    """Rewrite the page just read's ``jupyter_execute`` notebook as its cached, executed one
+    (as soon as it is read, while the other chapters still execute)."""
+    env = app.env
     if env.mystnb_config.execution_mode != "cache":
-        return []
+        return
+    path = Path(app.outdir).parent / "jupyter_execute" / f"{env.docname}.ipynb"
+    if not path.is_file():
+        return                      # not a notebook
     from jupyter_cache import get_cache
 
-    cache = get_cache(str(_cache_path(app)))
-    folder = Path(app.outdir).parent / "jupyter_execute"
-    for docname in sorted(env.found_docs):
-        path = folder / f"{docname}.ipynb"
-        if "kernelspec" not in env.metadata.get(docname, {}) or not path.is_file():
-            continue
-        nb = nbformat.read(path, as_version=4)
-        try:
-            _, merged = cache.merge_match_into_notebook(nb)
-        except KeyError:
-            continue  # not in the cache: MyST-NB executed it itself and wrote its outputs
-        nbformat.write(merged, path)
-    return []
+    nb = nbformat.read(path, as_version=4)
+    try:
+        _, merged = get_cache(str(_cache_path(app))).merge_match_into_notebook(nb)
+    except KeyError:
+        return  # not in the cache: MyST-NB executed it itself and wrote its outputs
+    nbformat.write(merged, path)
 
 
 def setup(app):
     app.connect("env-before-read-docs", _read_in_execution_order)
     app.connect("source-read", _wait_for_chapter)
-    app.connect("env-updated", _merge_outputs)
+    app.connect("doctree-read", _merge_outputs)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
