@@ -78,8 +78,13 @@ CACHE_NAME = ".jupyter_cache"   # MyST-NB's default cache, book/_build/.jupyter_
 ALONE = ("performance",)        # chapters that measure timings: no other chapter beside them
 WORKERS = 2                     # chapters executed at once (this machine's cores)
 # Sphinx and the kernel server (and so every chapter's kernel but the timing chapter's, forked
-# from it) run this much nicer than the build: their start-up yields the cores to the timing
-# chapter's, which starts 0.9 s sooner (measured; they all share this niceness afterwards)
+# from it) run this much nicer than the build: their start-up yields the cores to the worker
+# that starts the timing chapter, which starts 0.9 s sooner (measured; they all share this
+# niceness afterwards). It orders only the build's own processes: a kernel runs in a session
+# of its own, and Linux's autogroup scheduling shares the cores between sessions whatever
+# their niceness, so nothing here may run beside the timing chapter's work on the promise
+# of being nicer (tried: the API page read beside it took half the cores of its two-worker
+# sweep)
 NICENESS = 10
 READY_VAR = "COCHLEA_BOOK_READY"  # tells book/_ext/cached_outputs.py where READY_NAME is
 READY_NAME = ".ready"           # book/_build/.ready: <page> (or <page>.failed) per chapter
