@@ -396,7 +396,7 @@ class _Secant:
     superlinearly, as the differences do, without their ``n`` extra evaluations of ``fun``
     at every step (an evaluation of :func:`exceptional_point` is one segment's waves).
     ``upper``: the largest parameter value, which a forward step must not cross (it steps
-    backwards there)."""
+    backwards there). Asked again at the same point, it returns the same Jacobian."""
 
     def __init__(self, fun, upper: float):
         self.fun, self.upper, self.last = fun, upper, None
@@ -415,7 +415,8 @@ class _Secant:
         else:
             q, s, jac = self.last
             dx, dr = p - q, r - s
-            jac = jac + np.outer(dr - jac @ dx, dx) / (dx @ dx)
+            if dx @ dx > 0:             # asked again at the same point: no step, no update
+                jac = jac + np.outer(dr - jac @ dx, dx) / (dx @ dx)
         self.last = p.copy(), r, jac
         return jac
 

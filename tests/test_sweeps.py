@@ -322,7 +322,8 @@ def test_failed_chunks_are_reported_with_what_is_kept():
 def test_the_secant_jacobian_finds_the_root_of_differences_in_fewer_evaluations():
     """exceptional_point's Jacobian (differences once, then Broyden's updates): on a smooth
     two-dimensional system it reaches the root that forward differences at every step
-    reach, with fewer evaluations of the function, and steps back at the upper bound."""
+    reach, with fewer evaluations of the function, steps back at the upper bound, and
+    is unchanged when asked again at the same point."""
     from scipy.optimize import least_squares
 
     root = np.array([0.6, 0.17])
@@ -348,3 +349,6 @@ def test_the_secant_jacobian_finds_the_root_of_differences_in_fewer_evaluations(
     fun, calls = counted()
     sweeps._Secant(fun, 2.0)(np.array([0.5, 2.0]))          # at the bound: a backward step
     assert calls[-1][1] < 2.0 and calls[-2][0] > 0.5
+    again = sweeps._Secant(fun, 2.0)
+    first = again(np.array([0.5, 0.3]))
+    assert np.array_equal(again(np.array([0.5, 0.3])), first)    # the same point: unchanged
