@@ -46,6 +46,7 @@ one line per executed chapter. The exit status is the build's.
 
 from __future__ import annotations
 
+import functools
 import json
 import multiprocessing
 import os
@@ -246,8 +247,10 @@ async def _read_to_idle(iopub, msg_id: str, wait: float = 0.2) -> bool:
             return True
 
 
+@functools.cache
 def _kernel_manager_class():
-    """jupyter_client's kernel manager, whose client is ready as soon as the kernel is.
+    """jupyter_client's kernel manager, whose client is ready as soon as the kernel is
+    (the class is made once in each process).
 
     jupyter_client's ``wait_for_ready`` sends ``kernel_info`` until a reply comes and one
     IOPub message shows the IOPub channel connected; then it drains IOPub until 0.2 s pass
