@@ -138,7 +138,8 @@ where it runs: in this process; on N local worker processes (--workers); or on a
 cluster (--scheduler, needs the 'scale' extra), connected within --timeout seconds or
 an error. With --store, every finished chunk is kept in a Zarr store: after a crash, a
 lost worker or Ctrl-C, the same command computes only what is missing (a store of
-another sweep is refused).
+another sweep is refused). At Ctrl-C, the --workers end their running chunks first
+(dropped; a second Ctrl-C stops them at once).
 
 exit status: 0 done; 2 bad arguments, an unusable OUT or a store of another sweep;
 1 a scheduler that does not answer, or chunks that failed; 130 interrupted (Ctrl-C).
@@ -369,9 +370,14 @@ def _executor(args: argparse.Namespace, parser: argparse.ArgumentParser):
     """The executor the arguments ask for (a context manager), or ``None``; errors are
     one-line exits."""
     if args.workers is not None:
+        import signal
         from concurrent.futures import ProcessPoolExecutor
 
-        return ProcessPoolExecutor(args.workers)
+        # Ctrl-C in a terminal sends SIGINT to the whole process group. The workers ignore it:
+        # otherwise one idle in the pool's queue prints a KeyboardInterrupt traceback. The
+        # sweep here handles it (_wind_down).
+        return ProcessPoolExecutor(args.workers, initializer=signal.signal,
+                                   initargs=(signal.SIGINT, signal.SIG_IGN))
     if args.scheduler is None:
         return None
     try:
@@ -395,6 +401,27 @@ def _executor(args: argparse.Namespace, parser: argparse.ArgumentParser):
         print(f"{parser.prog}: error: no Dask scheduler answered at {args.scheduler!r} "
               f"within --timeout {args.timeout:g} s ({e})", file=sys.stderr)
         raise SystemExit(1) from None
+
+
+def _wind_down(pool, prog: str, message: str) -> None:
+    """After Ctrl-C: the pool's workers (which ignore SIGINT) end their running chunks, which
+    are dropped, and leave; a second Ctrl-C kills them and exits at once with ``message``.
+
+    Not killed at the first: Python 3.11's pool can hang in ``shutdown`` or raise
+    ``InvalidStateError`` in its manager thread when a worker dies while it writes a result
+    (terminated at the first Ctrl-C, 4 of 55 interrupted sweeps did on a loaded machine).
+    """
+    import multiprocessing
+
+    print(f"{prog}: interrupted; waiting for the running chunks to end (Ctrl-C again stops "
+          f"them)", file=sys.stderr, flush=True)
+    try:
+        pool.shutdown(wait=True, cancel_futures=True)
+    except KeyboardInterrupt:
+        for worker in multiprocessing.active_children():   # the CLI's only children: its pool
+            worker.kill()
+        print(message, file=sys.stderr, flush=True)
+        os._exit(130)             # not through the interpreter's exit, which joins the pool
 
 
 def _run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -426,7 +453,10 @@ def _run_sweep(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int
     except KeyboardInterrupt:
         kept = (f"; the finished chunks are in {str(args.store)!r}: rerun the same command "
                 f"to compute the rest" if args.store is not None else "")
-        print(f"{parser.prog}: interrupted{kept}", file=sys.stderr)
+        message = f"{parser.prog}: interrupted{kept}"
+        if isinstance(executor, concurrent.futures.ProcessPoolExecutor):
+            _wind_down(executor, parser.prog, message)
+        print(message, file=sys.stderr)
         return 130
     except sweeps.SweepError as e:                   # one line, whatever the cause said
         print(f"{parser.prog}: error: {' '.join(str(e).split())}", file=sys.stderr)

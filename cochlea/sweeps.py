@@ -730,7 +730,10 @@ def sweep(model, frequencies, mesh: Mesh | None = None, *, executor=None,
         or a Dask ``distributed.Client``. Default: in this process. Workers pin BLAS to one
         thread (threadpoolctl); the results equal the serial ones to round-off. Ctrl-C
         (``KeyboardInterrupt``) cancels the chunks not yet started and propagates; the
-        running ones finish on their workers and are dropped.
+        running ones finish on their workers and are dropped. A terminal's Ctrl-C reaches a
+        pool's workers too, and one idle in the queue prints a traceback:
+        ``ProcessPoolExecutor(initializer=signal.signal, initargs=(signal.SIGINT,
+        signal.SIG_IGN))`` leaves it to this process, as ``cochlea sweep`` does.
     progress : bool
         A progress bar (tqdm, on stderr) over the frequencies, updated as each chunk ends.
     chunk_size : int, optional

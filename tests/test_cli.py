@@ -325,6 +325,65 @@ def test_sweep_scheduler_that_does_not_answer_fails_within_the_timeout(tmp_path)
     assert elapsed < 2 + 15, f"{elapsed:.1f} s"   # the timeout, plus start-up and imports
 
 
+_CTRL_C_POOL = """
+import argparse, os, signal, sys, threading, time
+from cochlea.__main__ import _executor, _wind_down
+
+def pid_after(t):
+    time.sleep(t)
+    return os.getpid()
+
+state, chunk = sys.argv[1], float(sys.argv[2])
+ex = _executor(argparse.Namespace(workers=2, scheduler=None), None)
+pids = {f.result() for f in [ex.submit(pid_after, 0.3) for _ in range(2)]}
+assert len(pids) == 2, pids               # both workers initialised
+print(*pids, flush=True)
+running = [ex.submit(time.sleep, chunk) for _ in range(2)] if state != "idle" else []
+time.sleep(0.3)                           # idle: both wait in the pool's queue
+try:
+    os.killpg(0, signal.SIGINT)           # Ctrl-C: the whole group
+    time.sleep(30)
+    print("not interrupted")
+except KeyboardInterrupt:
+    time.sleep(0.5)                       # time for a worker to misbehave, were it to
+    if state == "twice":
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+    _wind_down(ex, "prog", "prog: stopped")
+    print("interrupted", *(f.exception() for f in running))
+"""
+
+
+@pytest.mark.parametrize("state", ["idle", "busy", "twice"])
+def test_sweep_pool_workers_leave_ctrl_c_to_the_cli(state):
+    # the race behind a flaky CI run: a worker idle in the pool's queue when SIGINT reached
+    # the whole group printed a KeyboardInterrupt traceback. The workers now ignore it; at the
+    # first Ctrl-C the CLI lets them end their chunks, at the second it kills them
+    import signal
+
+    import psutil
+
+    chunk = 60.0 if state == "twice" else 1.0
+    result = subprocess.run([sys.executable, "-c", _CTRL_C_POOL, state, str(chunk)], cwd=ROOT,
+                            capture_output=True, text=True, timeout=120,
+                            env=dict(os.environ, OMP_NUM_THREADS="1"), start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    waiting = ("prog: interrupted; waiting for the running chunks to end (Ctrl-C again stops "
+               "them)\n")
+    lines = result.stdout.splitlines()
+    workers = [psutil.Process(int(pid)) for pid in lines[0].split()
+               if psutil.pid_exists(int(pid))]
+    _, alive = psutil.wait_procs(workers, timeout=10)
+    assert not alive, f"worker processes left running: {alive}"
+    if state == "twice":                  # killed, within far less than the 60 s chunks
+        assert result.returncode == 130, result.stderr
+        assert result.stderr == waiting + "prog: stopped\n"
+        assert lines[1:] == []
+    else:                                 # the running chunks ended normally
+        assert result.returncode == 0, result.stderr
+        assert result.stderr == waiting
+        assert lines[1:] == ["interrupted" + " None" * (state == "busy") * 2]
+
+
 def test_sweep_ctrl_c_stops_the_workers_and_the_store_resumes(tmp_path, capsys):
     import signal
     import time
