@@ -4,7 +4,7 @@
 #   make test    build the book if it is not up to date, then run the test suite (tests/);
 #                every chapter is executed once, by the build (see environment-notes.md)
 #   make lint    ruff
-#   make bench   run benchmarks/run.py, if present
+#   make bench   run benchmarks/run.py and benchmarks/threads.py (the thread settings a user has)
 #   make lab     open the chapters in JupyterLab (if installed)
 #   make figures Figs. 1-7 and Table 1 into book/_build/figures (python -m cochlea figures)
 #   make clean   remove the virtual environment, the built book and all caches
@@ -32,8 +32,9 @@ BOOKFLAGS ?= --all
 # computed once). `make test PYTESTFLAGS=` runs them in one process.
 PYTESTFLAGS ?= -n auto --maxprocesses 4 --dist loadfile
 
-# Many small dense matrices are solved: threaded BLAS only oversubscribes the cores
-# (see environment-notes.md).
+# The package's hot paths set their own BLAS threads (cochlea.blas); these are for the rest of
+# what runs in parallel here (test workers, notebook kernels: see environment-notes.md).
+# benchmarks/threads.py sets each timed process's own.
 export OMP_NUM_THREADS      := 1
 export OPENBLAS_NUM_THREADS := 1
 export MKL_NUM_THREADS      := 1
@@ -103,11 +104,8 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 bench: $(STAMP)
-	@if [ -f benchmarks/run.py ]; then \
-		$(BIN)/python benchmarks/run.py; \
-	else \
-		echo "benchmarks/run.py does not exist yet: nothing to run."; \
-	fi
+	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/threads.py
 
 figures: $(STAMP)
 	$(BIN)/python -m cochlea figures book/_build/figures --format png,pdf

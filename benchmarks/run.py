@@ -3,8 +3,9 @@
 Prints a table of median wall times (and peak memory allocated by numpy, via tracemalloc)
 and writes ``benchmarks/results.json``. The book's performance chapter imports
 :func:`measure` and runs a reduced set live. Run with one BLAS thread
-(``OMP_NUM_THREADS=1``, as the Makefile sets): many small matrices are solved, and threaded
-BLAS only oversubscribes the two cores.
+(``OMP_NUM_THREADS=1``, as the Makefile sets; the package's hot paths set their own,
+:mod:`cochlea.blas`); ``benchmarks/threads.py`` times the headline calls in the thread
+settings a user has.
 
 The cross-section benchmark (:func:`sections_case`) solves the FE model on refined faces,
 8 x 4 up to 64 x 32, in duct modes (``fe.solve(method="modes")``, :mod:`cochlea.ducts`) and,
@@ -43,6 +44,7 @@ import numpy as np
 from cochlea import (
     BoxModel,
     Mesh,
+    blas,
     chambers,
     convergence,
     coupled,
@@ -362,18 +364,24 @@ def _print_sweeps(r: dict) -> None:
               f"{s['speedup'][i]:9.2f}")
 
 
-def floor_case(repeat: int = 2000) -> dict:
-    """Seconds of the paper grid's segments and ``fe.solve`` (median of 7), and of each
+#: ``fe.solve`` on the paper's grid (segments included) is to take at most this many times the
+#: floor: its segments plus one symmetric inverse a face (:func:`floor_case`).
+FLOOR_TARGET = 3
+
+
+def floor_case(repeat: int = 2000, runs: int = 7) -> dict:
+    """Seconds of the paper grid's segments and ``fe.solve`` (median of ``runs``), and of each
     per-face kernel (mean of ``repeat`` calls on a 45-node face's random complex symmetric
     block, well conditioned), with the floors they imply for ``nx - 1`` faces."""
     import scipy.linalg as sla
 
     mesh = Mesh()
     m, faces = mesh.n_face, mesh.nx - 1
-    seg_s = measure(lambda: segments.segment_stiffness(MODEL, FREQUENCY, mesh), 7,
+    seg_s = measure(lambda: segments.segment_stiffness(MODEL, FREQUENCY, mesh), runs,
                     memory=False)["median_s"]
     seg = segments.segment_stiffness(MODEL, FREQUENCY, mesh)
-    solve_s = measure(lambda: fe.solve(seg, method="blocks"), 7, memory=False)["median_s"]
+    solve_s = measure(lambda: fe.solve(seg, method="blocks"), runs, memory=False)["median_s"]
+    full_s = measure(lambda: fe.solve(MODEL, FREQUENCY, mesh), runs, memory=False)["median_s"]
     rng = np.random.default_rng(0)
     a = rng.standard_normal((m, m)) + 1j * rng.standard_normal((m, m))
     a = a + a.T + 4 * m * np.eye(m)
@@ -393,11 +401,12 @@ def floor_case(repeat: int = 2000) -> dict:
             func()
         return (time.perf_counter() - t) / repeat
 
-    kernels = {"gesv (face, n_face + 1 columns)": mean(lambda: gesv(a, b)),
-               "n_face^3 product": mean(lambda: a @ a),
-               "sytrf + sytri (symmetric inverse)": mean(inverse)}
+    with blas.limited():     # BLAS on the threads the package's hot paths run with
+        kernels = {"gesv (face, n_face + 1 columns)": mean(lambda: gesv(a, b)),
+                   "n_face^3 product": mean(lambda: a @ a),
+                   "sytrf + sytri (symmetric inverse)": mean(inverse)}
     return {"n_face": m, "faces": faces, "segments_s": seg_s, "fe_solve_given_segments_s":
-            solve_s, "kernels_s": kernels,
+            solve_s, "fe_solve_s": full_s, "kernels_s": kernels,
             "blocks_kernels_floor_s": faces * (kernels["gesv (face, n_face + 1 columns)"]
                                                + kernels["n_face^3 product"]),
             "exact_dense_floor_s": faces * kernels["sytrf + sytri (symmetric inverse)"]}
@@ -412,8 +421,10 @@ def _print_floor(r: dict) -> None:
         print(f"  one face: {name:34s} {sec * 1e6:6.1f} us")
     print(f"  the block elimination's kernels x faces  {r['blocks_kernels_floor_s'] * 1e3:7.1f} ms")
     print(f"  one symmetric inverse a face x faces     {r['exact_dense_floor_s'] * 1e3:7.1f} ms")
-    print(f"  -> segments + that floor                 "
-          f"{(r['segments_s'] + r['exact_dense_floor_s']) * 1e3:7.1f} ms")
+    floor = r["segments_s"] + r["exact_dense_floor_s"]
+    print(f"  -> segments + that floor                 {floor * 1e3:7.1f} ms")
+    print(f"  fe.solve (segments included)             {r['fe_solve_s'] * 1e3:7.1f} ms"
+          f" = {r['fe_solve_s'] / floor:.2f} x the floor")
 
 
 def main(argv=None) -> int:

@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .decomposition import Decomposition
 from .elements import linear_1d
 from .fe import _plate_loss
@@ -375,6 +376,7 @@ class TwoChamberSegments:
         return self.sv.modal_velocity(w)
 
 
+@limit_threads
 def two_chamber_segments(model: TwoChamberModel, frequency: float,
                          mesh: Mesh | None = None) -> TwoChamberSegments:
     """The two-chamber segments of ``model`` at ``frequency`` (Hz) on ``mesh`` (Eq. 25).
@@ -642,6 +644,7 @@ class TwoChamberResult:
         return out[0], out[1]
 
 
+@limit_threads
 def solve(model: TwoChamberModel | TwoChamberSegments, frequency: float | None = None,
           mesh: Mesh | None = None, *, stapes_velocity: complex = 1.0,
           window_velocity: complex = 0.0, split: bool | None = None) -> TwoChamberResult:
@@ -714,6 +717,7 @@ def solve(model: TwoChamberModel | TwoChamberSegments, frequency: float | None =
                             stapes_velocity=v_s, window_velocity=v_w)
 
 
+@limit_threads
 def power_balance(res: TwoChamberResult) -> tuple[float, float]:
     """Time-averaged power in at the windows and out through the BM and round window, W.
 
@@ -881,6 +885,7 @@ class TwoChamberWaves:
         return seg.modal_velocity(seg.bm_displacement(self.phi, self.phi * lam[:, None, :]))
 
 
+@limit_threads
 def analyse(model: TwoChamberModel | TwoChamberSegments, frequency: float | None = None,
             mesh: Mesh | None = None, *, track: bool = True,
             split: bool | None = None) -> TwoChamberWaves:
@@ -1005,6 +1010,7 @@ def _family_waves(seg: TwoChamberSegments, delta: float, track: bool, area: np.n
     return out
 
 
+@limit_threads
 def decompose(res: TwoChamberResult, waves: TwoChamberWaves | None = None) -> Decomposition:
     """The two-chamber FE modal BM velocity split into its waves (Eqs. 33-38).
 
@@ -1174,6 +1180,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     return np.full(len(x), math.sqrt(k0sq) + 0j), k_slow
 
 
+@limit_threads
 def round_window_sweep(model: TwoChamberModel, frequency: float, stiffness_ratios,
                        mesh: Mesh | None = None, reference=None) -> tuple[np.ndarray, np.ndarray]:
     """The BM response at the mirrored model's peak against the round window's stiffness.

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas import limit_threads
 from .parameters import check_array, check_integer, check_positions, check_real
 
 __all__ = ["Click", "Glide", "click_frequencies", "click", "click_at", "glide"]
@@ -189,6 +190,7 @@ def _grid(frequency, record) -> float:
     return df
 
 
+@limit_threads
 def click(frequency, response, *, record: float | None = None, taper: float = 0.25,
           oversample: int = 4, pre: float | None = None, x=None) -> Click:
     """The click response from transfer functions sampled on a uniform grid.

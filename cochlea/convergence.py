@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import fe, sweeps
+from .blas import limit_threads
 from .dispersion import added_mass_exact
 from .mesh import Mesh
 from .parameters import BoxModel, _freeze, _seal, check_frequency, check_instance, check_integer
@@ -159,6 +160,7 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
         richardson={name: richardson(v) for name, v in values.items()})
 
 
+@limit_threads
 def across_sections(model: BoxModel, frequency: float = 1000.0,
                     sections=((4, 4, 4), (8, 8, 8), (16, 16, 16)),
                     nx: int = 512) -> Convergence:
@@ -204,6 +206,7 @@ def across_sections(model: BoxModel, frequency: float = 1000.0,
     return _study(model, frequency, meshes, "section")
 
 
+@limit_threads
 def along_x(model: BoxModel, frequency: float = 1000.0, nxs=(512, 1024, 2048),
             section=(4, 4, 4)) -> Convergence:
     """:class:`Convergence` along x: ``nxs`` segments on one cross-section.

@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .decomposition import Decomposition
 from .elements import bm_slice, linear_1d
 from .fe import _plate_loss, block_tridiagonal_solve
@@ -135,6 +136,7 @@ def _section_inputs(model, frequency, x, ratio, mesh):
     return omega, x, e, mesh
 
 
+@limit_threads
 def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward wavenumbers (``Im k <= 0``) of the coupled section at ``x``, rad/m.
@@ -193,6 +195,7 @@ def _balanced(qs):
     return [q * c[None, :] for q in qs]
 
 
+@limit_threads
 def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
                     mesh: Mesh | None = None, length: float | None = None) -> np.ndarray:
     """Forward WFE wavenumbers of one segment with the joined plate's unknowns on its faces.
@@ -237,6 +240,7 @@ def propagating(k, per_wavelength: float = 1.0) -> np.ndarray:
     return (k.real > 0) & (2 * math.pi * np.abs(k.imag) < per_wavelength * k.real)
 
 
+@limit_threads
 def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
                       mesh: Mesh | None = None, n_waves: int = 2) -> np.ndarray:
     """The propagating waves (:func:`propagating`) at each position, rad/m, NaN if fewer.
@@ -417,6 +421,7 @@ def _ratio_of(ratio) -> float:
     return check_real("ratio", ratio, 0.0)
 
 
+@limit_threads
 def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None,
              centres=None, length: float | None = None) -> Faces:
     """The segments of the box model with its BM joined along x into one orthotropic plate.
@@ -669,6 +674,7 @@ class Response:
         return f[:, :m], f[:, m:]
 
 
+@limit_threads
 def solve(faces: Faces) -> Response:
     """The FE response of the joined segments to a unit stapes velocity (Eqs. 18-22).
 
@@ -726,6 +732,7 @@ def solve(faces: Faces) -> Response:
                     faces=faces)
 
 
+@limit_threads
 def power_balance(res: Response) -> tuple[float, float]:
     """Power from the stapes and power dissipated in the plate, W (as
     :func:`cochlea.fe.power_balance`; the fluid is lossless, so the two are equal).
@@ -916,6 +923,7 @@ def _pairs(faces: Faces, index=slice(None)):
     return k, lam, phi, phi_b, qf, qb, norm
 
 
+@limit_threads
 def analyse(faces: Faces, *, track: bool = True, every: int = 1) -> FaceWaves:
     """Wavenumbers and wave shapes of every segment (Eqs. 26-32), tracked along x.
 
@@ -970,6 +978,7 @@ def analyse(faces: Faces, *, track: bool = True, every: int = 1) -> FaceWaves:
                      norm=_seal(take(norm, order, axis=1)), faces=faces)
 
 
+@limit_threads
 def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
     """The FE response split into its waves (Eqs. 33-38), as
     :func:`cochlea.decomposition.decompose`: the state ``[u_R; -f_R]`` on each segment's

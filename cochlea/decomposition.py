@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas import limit_threads
 from .fe import FEResult
 from .parameters import (
     _check_shapes,
@@ -124,6 +125,7 @@ def _waves_of(res: FEResult, waves: Waves | None) -> Waves:
     return waves
 
 
+@limit_threads
 def decompose(res: FEResult, waves: Waves | None = None) -> Decomposition:
     """Split the FE modal BM velocity into forward and backward wave contributions.
 
@@ -244,6 +246,7 @@ def _normalised_step(waves: Waves, mu: np.ndarray, k: np.ndarray):
 ROUND_OFF_FLOOR = 100.0
 
 
+@limit_threads
 def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
                   max_iter: int = 60) -> WKBNormalisation:
     """Solve the WKB-normalised transfer matrices of every wave (Sec. IV, after Eq. 39).
@@ -328,6 +331,7 @@ def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
         converged=_seal(converged if iterate else np.zeros(m, bool)))
 
 
+@limit_threads
 def decompose_wkb(res: FEResult, waves: Waves | None = None,
                   norm: WKBNormalisation | None = None):
     """The decomposition with each wave's WKB-normalised eigenvectors (Sec. IV, Eq. 39).

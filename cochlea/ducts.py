@@ -75,6 +75,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .elements import assemble_1d
 from .mesh import Mesh
 from .parameters import (
@@ -156,6 +157,7 @@ class DuctBasis:
         return (self.y_modes.T @ q @ self.z_modes).reshape(q.shape[:-2] + (ny * nz,))
 
 
+@limit_threads
 def duct_basis(model: BoxModel, mesh: Mesh | None = None) -> DuctBasis:
     """The rigid-duct eigenbasis of ``mesh``'s face for the chamber of ``model``.
 
@@ -493,6 +495,7 @@ class DuctSolution:
 MAX_STEPS = 20
 
 
+@limit_threads
 def solve_pressure(ds: DuctSegments, tolerance: float = 1e-7) -> DuctSolution:
     """Nodal pressures of the joined segments for a unit stapes velocity, in duct modes.
 

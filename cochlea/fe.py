@@ -32,6 +32,7 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from . import ducts
+from .blas import limit_threads
 from .elements import assemble_1d
 from .mesh import Mesh
 from .parameters import BoxModel, _check_shapes, _freeze, _seal, check_array, check_instance
@@ -182,6 +183,7 @@ def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray]:
     return diag, upper
 
 
+@limit_threads
 def block_tridiagonal_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Solve a complex-symmetric block-tridiagonal system by block elimination.
 
@@ -319,6 +321,7 @@ BATCHED_UP_TO = 24
 BATCH_BYTES = 64 * 2**20
 
 
+@limit_threads
 def solve_many(model: BoxModel, frequencies, mesh: Mesh | None = None,
                method: str = "auto") -> list[FEResult]:
     """The full FE response at each of ``frequencies``: :func:`solve` for each, faster.
@@ -390,6 +393,7 @@ def _result(segments: Segments, pressure: np.ndarray) -> FEResult:
                     segments=segments)
 
 
+@limit_threads
 def solve(model: BoxModel | Segments, frequency: float | None = None,
           mesh: Mesh | None = None, method: str = "auto") -> FEResult:
     """The full FE response to a unit stapes velocity.
@@ -502,6 +506,7 @@ def peak(x, v) -> tuple[float, float]:
     return float(x[i] + shift * h), float(y1 - 0.25 * (y0 - y2) * shift)
 
 
+@limit_threads
 def power_balance(res: FEResult) -> tuple[float, float]:
     """Time-averaged power from the stapes and power dissipated in the BM, W.
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.special import hankel2
 
+from .blas import limit_threads
 from .dispersion import wavenumber_1d
 from .parameters import BoxModel, check_frequency, check_positions
 from .wkb import phase_integral
@@ -66,6 +67,7 @@ def _k2(model: BoxModel, x, frequency: float) -> np.ndarray:
     return -model.chambers * 1j * omega * model.rho / (model.effective_height * z)
 
 
+@limit_threads
 def solve(model: BoxModel, frequency: float, x, rtol: float = 1e-10) -> Solution1D:
     """The exact 1D response (Eq. 7 as an ODE), by integration from the helicotrema.
 

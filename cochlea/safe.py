@@ -27,6 +27,7 @@ import math
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .elements import bm_slice
 from .mesh import Mesh
 from .parameters import BoxModel, check_frequency, check_positions
@@ -36,6 +37,7 @@ from .segments import cross_section
 __all__ = ["wavenumbers", "follow"]
 
 
+@limit_threads
 def wavenumbers(model: BoxModel, frequency: float, x: float,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward SAFE wavenumbers at position ``x`` (m), least attenuated first, rad/m.
@@ -68,6 +70,7 @@ def wavenumbers(model: BoxModel, frequency: float, x: float,
     return k[np.argsort(-k.imag)]
 
 
+@limit_threads
 def follow(model: BoxModel, frequency: float, x, guide, mesh: Mesh | None = None) -> np.ndarray:
     """The SAFE root nearest ``guide`` (rad/m) at each position ``x`` (m).
 

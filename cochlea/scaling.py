@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import fe, sweeps
+from .blas import limited
 from .mesh import Mesh
 from .parameters import BoxModel, check_instance, check_integer
 
@@ -246,9 +247,7 @@ def _usage(ex, kind: str, n: int, unique: bool = True) -> tuple[float, float, fl
 
 def _time_solves(model, freqs, mesh, clock=time.perf_counter) -> float:
     """Mean time of one ``fe.solve`` on ``clock`` (wall, or ``time.process_time``: CPU)."""
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1, user_api="blas"):
+    with limited():
         t0 = clock()
         for f in freqs:
             fe.solve(model, f, mesh)

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .elements import BMSlice, assemble_1d, bm_slice, linear_1d
 from .mesh import Mesh
 from .parameters import (
@@ -122,6 +123,7 @@ def stapes_flux(model: BoxModel, frequency: float, mesh: Mesh, velocity: complex
     return 1j * omega * model.rho * velocity * cross_section(model, mesh).face_area
 
 
+@limit_threads
 def plate_modes(model: BoxModel, mesh: Mesh):
     """In-vacuo modes of one BM slice for unit bending stiffness and unit mass per area.
 
@@ -407,6 +409,7 @@ class PlateWarning(UserWarning):
     """
 
 
+@limit_threads
 def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None,
                       centres=None) -> Segments:
     """Condensed dynamic stiffness ``D~(n)`` of every segment at ``frequency`` (Eqs. 23-25).
@@ -500,6 +503,7 @@ def _assemble(model: BoxModel, mesh: Mesh, frequency: float, x: np.ndarray,
 _FLUID_FIELDS = ("length", "width", "height", "bm_width", "sound_speed")
 
 
+@limit_threads
 def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
     """The segments of ``model`` at ``centres``, with the fluid part of ``seg`` reused.
 
@@ -550,6 +554,7 @@ def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
     return _assemble(model, seg.mesh, seg.frequency, np.asarray(x, dtype=float), seg.fluid)
 
 
+@limit_threads
 def added_mass(model: BoxModel, mesh: Mesh | None = None, method: str = "modes") -> float:
     """Long-wave fluid added mass of the FE cross-section on the BM mode, kg/m².
 

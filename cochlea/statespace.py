@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import factorial
 
+from .blas import limit_threads
 from .parameters import (
     BoxModel,
     _freeze,
@@ -235,6 +236,7 @@ def _grid(model: BoxModel, n: int):
     return x, d, lap, -(model.chambers * model.rho / model.effective_height) * np.linalg.inv(lap)
 
 
+@limit_threads
 def frequency_response(model: BoxModel, frequency: float, n: int = 100,
                        order: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The discretised 1D model's BM velocity per unit stapes velocity at ``frequency``.
@@ -278,6 +280,7 @@ def frequency_response(model: BoxModel, frequency: float, n: int = 100,
     return x, v
 
 
+@limit_threads
 def growth_rate(model: BoxModel, n: int = 100, order: int = 6,
                 roughness=None) -> tuple[float, float]:
     """The rightmost eigenvalue's real part (1/s) and frequency ``|Im| / 2 pi`` (Hz).
@@ -296,6 +299,7 @@ def growth_rate(model: BoxModel, n: int = 100, order: int = 6,
     return float(ev[i].real), float(abs(ev[i].imag) / (2 * math.pi))
 
 
+@limit_threads
 def stable_gain(model: BoxModel, n: int = 100, order: int = 6, roughness=None,
                 high: float = 2.0, tol: float = 1e-3) -> float:
     """The largest stable Zweig gain of ``model``'s box, by bisection on :func:`growth_rate`.

@@ -39,6 +39,7 @@ import math
 import numpy as np
 import scipy.linalg
 
+from .blas import limit_threads
 from .elements import acm_shape
 from .parameters import check_frequency, check_integer, check_real
 
@@ -107,6 +108,7 @@ def _slice(length: float, width: float, n_elements: int, ratio: float, scaled: b
     return k, m, len(free) // 2
 
 
+@limit_threads
 def wavenumbers(ratio: float, frequency: float, bm_width: float, mass: float,
                 bending: float, n_elements: int = 8, length: float | None = None) -> np.ndarray:
     """WFE wavenumbers of the in-vacuo orthotropic strip, forward (``|lambda| <= 1``), rad/m.

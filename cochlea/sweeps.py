@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import dispersion, fe, wfe
+from .blas import limit_threads, limited
 from .mesh import Mesh
 from .parameters import BoxModel, check_frequency, check_instance, check_integer, check_real
 
@@ -137,6 +138,7 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
     return float(k[0].imag - k[1].imag)
 
 
+@limit_threads
 def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | None = None,
                       method: str = "wfe", bracket=(0.05, 0.3), tol: float = 2e-3) -> Bisection:
     """The damping ratio at which wave 1's apical ``Im k`` crosses wave 2's, by bisection.
@@ -205,6 +207,7 @@ def _frequencies(frequencies) -> list[float]:
     return out
 
 
+@limit_threads
 def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = None,
                 progress: bool = False) -> np.ndarray:
     """FE response peak ``(x_peak m, level dB)`` at each frequency, ``(n, 2)``.
@@ -230,6 +233,7 @@ def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None
     return np.array(out)
 
 
+@limit_threads
 def mesh_study(model: BoxModel, frequency: float, meshes: Iterable[Mesh],
                progress: bool = False) -> list[fe.FEResult]:
     """The FE response on each mesh (for convergence studies).
@@ -308,6 +312,7 @@ def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float,
     return wfe.analyse(seg, track=False, n_waves=n_waves).k[0]
 
 
+@limit_threads
 def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = None,
                       guess: tuple[float, float, complex, complex] | None = None,
                       ) -> ExceptionalPoint:
@@ -452,13 +457,11 @@ def _solve_chunk(model: BoxModel, frequencies, mesh: Mesh):
 
     Returns ``(v_bm (n, nx) complex, p_stapes (n,) complex)``.
     """
-    from threadpoolctl import threadpool_limits
-
     from .segments import cross_section
 
     area = cross_section(model, mesh).face_area
     v, p = [], []
-    with threadpool_limits(limits=1, user_api="blas"):
+    with limited():
         for res in fe.solve_many(model, frequencies, mesh):
             v.append(res.v_bm)
             p.append(area @ res.pressure[0] / area.sum())
@@ -726,14 +729,14 @@ def sweep(model, frequencies, mesh: Mesh | None = None, *, executor=None,
         Default ``Mesh()``.
     executor : concurrent.futures.Executor, optional
         Where the chunks run: any object with ``submit(fn, *args)`` returning futures with
-        ``result()``, ``cancel()`` and ``add_done_callback()`` -- a ``ProcessPoolExecutor``,
-        or a Dask ``distributed.Client``. Default: in this process. Workers pin BLAS to one
-        thread (threadpoolctl); the results equal the serial ones to round-off. Ctrl-C
-        (``KeyboardInterrupt``) cancels the chunks not yet started and propagates; the
-        running ones finish on their workers and are dropped. A terminal's Ctrl-C reaches a
+        ``result()``, ``cancel()`` and ``add_done_callback()`` -- a ``ProcessPoolExecutor``, or a
+        Dask ``distributed.Client``. Default: in this process. Workers run BLAS on the hot paths'
+        threads (:mod:`cochlea.blas`, one by default); the results equal the serial ones to
+        round-off. Ctrl-C (``KeyboardInterrupt``) cancels the chunks not yet started and propagates;
+        the running ones finish on their workers and are dropped. A terminal's Ctrl-C reaches a
         pool's workers too, and one idle in the queue prints a traceback:
-        ``ProcessPoolExecutor(initializer=signal.signal, initargs=(signal.SIGINT,
-        signal.SIG_IGN))`` leaves it to this process, as ``cochlea sweep`` does.
+        ``ProcessPoolExecutor(initializer=signal.signal, initargs=(signal.SIGINT, signal.SIG_IGN))``
+        leaves it to this process, as ``cochlea sweep`` does.
     progress : bool
         A progress bar (tqdm, on stderr) over the frequencies, updated as each chunk ends.
     chunk_size : int, optional

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas import limit_threads, limited
 from .mesh import Mesh
 from .parameters import (
     BoxModel,
@@ -79,6 +80,7 @@ def _crossing(logf, level, target, start, step):
     return None
 
 
+@limit_threads
 def tuning(frequency, response) -> Tuning:
     """:class:`Tuning` of a complex response ``response`` (any unit) at ``frequency`` (Hz).
 
@@ -144,6 +146,7 @@ def _column(ds, x):
     return ds["frequency"].values, v[:, n]
 
 
+@limit_threads
 def tuning_at(ds, x: float) -> Tuning:
     """:func:`tuning` of a sweep's response at the element nearest ``x`` (m).
 
@@ -203,6 +206,7 @@ class TuningMap:
         return self.group_delay * self.best_frequency
 
 
+@limit_threads
 def tuning_map(ds, x) -> TuningMap:
     """:func:`tuning_at` each place ``x`` (m) of a sweep ``ds``; ``nan`` where the sweep does
     not hold the peak and its 10 dB band.
@@ -261,18 +265,17 @@ class FEvsWKB:
 
 def _fe_wkb_chunk(model: BoxModel, frequencies, mesh: Mesh, n: int):
     """Worker: ``(v_fe, v_wkb)`` at element ``n`` for each frequency, BLAS on one thread."""
-    from threadpoolctl import threadpool_limits
-
     from . import fe, segments, wfe, wkb
 
     out = []
-    with threadpool_limits(limits=1, user_api="blas"):
+    with limited():
         for f in frequencies:
             seg = segments.segment_stiffness(model, f, mesh)
             out.append((fe.solve(seg).v_bm[n], wkb.bm_velocity_flux(wfe.analyse(seg), 0)[n]))
     return np.array(out).reshape(-1, 2)
 
 
+@limit_threads
 def fe_and_wkb(model: BoxModel, frequencies, x: float, mesh: Mesh | None = None, *,
                executor=None) -> FEvsWKB:
     """The FE and the slow wave's WKB response at place ``x`` (m) across ``frequencies`` (Hz).

@@ -60,6 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from .blas import limit_threads
 from .mesh import Mesh
 from .parameters import (
     BoxModel,
@@ -701,6 +702,7 @@ def _track(phi, qf, qb, norm, order0, phi_b=None):
     return order
 
 
+@limit_threads
 def analyse(model: BoxModel | Segments, frequency: float | None = None,
             mesh: Mesh | None = None, *, track: bool = True,
             n_waves: int | None = None, near: complex | None = None,
@@ -901,6 +903,7 @@ def select_waves(waves: Waves, n_least: int = 4, threshold: float = 0.5) -> np.n
     return np.append(np.arange(n_least), best)
 
 
+@limit_threads
 def transfer_matrix(seg: Segments, n: int) -> np.ndarray:
     """The explicit transfer matrix ``T(n)`` of Eq. (30), ``2 n_face`` square (for checks).
 
@@ -928,6 +931,7 @@ def transfer_matrix(seg: Segments, n: int) -> np.ndarray:
     return np.block([[-lr_inv @ ll, lr_inv], [-rl + rr @ lr_inv @ ll, -rr @ lr_inv]])
 
 
+@limit_threads
 def verify(waves: Waves, n: int) -> dict[str, float]:
     """Check segment ``n``'s waves against the explicit transfer matrix (Eq. 30).
 
