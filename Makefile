@@ -32,7 +32,7 @@ BOOKFLAGS ?= --all
 # computed once). `make test PYTESTFLAGS=` runs them in one process.
 PYTESTFLAGS ?= -n auto --maxprocesses 4 --dist loadfile
 
-# The package's hot paths set their own BLAS threads (cochlea.blas); these are for the rest of
+# The package's hot paths set their own BLAS threads (cochlea.base.blas); these are for the rest of
 # what runs in parallel here (test workers, notebook kernels: see environment-notes.md).
 # benchmarks/threads.py sets each timed process's own.
 export OMP_NUM_THREADS      := 1

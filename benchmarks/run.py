@@ -4,25 +4,26 @@ Prints a table of median wall times (and peak memory allocated by numpy, via tra
 and writes ``benchmarks/results.json``. The book's performance chapter imports
 :func:`measure` and runs a reduced set live. Run with one BLAS thread
 (``OMP_NUM_THREADS=1``, as the Makefile sets; the package's hot paths set their own,
-:mod:`cochlea.blas`); ``benchmarks/threads.py`` times the headline calls in the thread
+:mod:`cochlea.base.blas`); ``benchmarks/threads.py`` times the headline calls in the thread
 settings a user has.
 
 The cross-section benchmark (:func:`sections_case`) solves the FE model on refined faces,
-8 x 4 up to 64 x 32, in duct modes (``fe.solve(method="modes")``, :mod:`cochlea.ducts`) and,
-where it fits in memory and time, by the block elimination (``method="blocks"``), and fits the
-growth exponent of the cost against the nodes per face (:func:`cochlea.quantities.cost_growth`).
+8 x 4 up to 64 x 32, in duct modes (``fe.solve(method="modes")``, :mod:`cochlea.solvers.duct_modes`)
+and, where it fits in memory and time, by the block elimination (``method="blocks"``), and fits the
+growth exponent of the cost against the nodes per face
+(:func:`cochlea.paper.quantities.cost_growth`).
 
 Sweeps across processes (:func:`sweeps_case`): the serial sweep against the sum of its
 ``fe.solve`` calls, and 256 frequencies on a Dask ``LocalCluster`` of 1 and 2 workers
 (start-up included), with each worker's peak memory and the scheduler's cost per task
-(:func:`cochlea.scaling.measure`).
+(:func:`cochlea.studies.parallel_scaling.measure`).
 
 The floor of an exact FE solve on the paper's grid (:func:`floor_case`, ``--floor``): its
 segments, and the per-face LAPACK kernels of the block elimination (``gesv`` of a face with
 its ``n_face + 1`` right-hand sides, one ``n_face``-cube product) against the cheapest exact
 dense step a face could have (the inverse of its complex symmetric Schur complement,
 ``sytrf`` + ``sytri``; every exact elimination along x needs one per face, see
-:mod:`cochlea.ducts`), times the ``nx - 1`` faces.
+:mod:`cochlea.solvers.duct_modes`), times the ``nx - 1`` faces.
 
 Usage: ``python benchmarks/run.py [--quick] [--sections-only] [--finest NY_BM]
 [--sweeps-only] [--floor]``.
@@ -47,18 +48,18 @@ from cochlea import (
     blas,
     chambers,
     convergence,
-    coupled,
+    coupled_plate,
     decomposition,
-    ducts,
+    duct_modes,
     fe,
+    parallel_scaling,
     partition,
     quantities,
-    scaling,
     segments,
     statespace,
     wfe,
 )
-from cochlea.parameters import BM_MASS_FE
+from cochlea.model.parameters import BM_MASS_FE
 
 MODEL = BoxModel(bm_mass=BM_MASS_FE, stiffness_mass=BM_MASS_FE + 0.444)
 FREQUENCY = 1000.0
@@ -118,12 +119,12 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
             lambda: wfe.analyse(active, FREQUENCY, mesh),
         "statespace.growth_rate (1D, 100 cells, Pade 8)":
             lambda: statespace.growth_rate(model_1d, 100, 8),
-        "coupled.wavenumbers (one section, ratio 0.1)":
-            lambda: coupled.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh),
+        "coupled_plate.wavenumbers (one section, ratio 0.1)":
+            lambda: coupled_plate.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh),
         "coupled FE, joined BM (segments + solve, ratio 1)":
-            lambda: coupled.solve(coupled.segments(MODEL, FREQUENCY, 1.0, mesh)),
+            lambda: coupled_plate.solve(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh)),
         "coupled WFE, joined BM (segments + analyse, ratio 1)":
-            lambda: coupled.analyse(coupled.segments(MODEL, FREQUENCY, 1.0, mesh)),
+            lambda: coupled_plate.analyse(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh)),
     }
     post = {
         "decomposition.decompose": lambda: decomposition.decompose(res, waves),
@@ -131,10 +132,10 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
             res, waves, decomposition.wkb_normalise(waves, iterate=True)),
     }
     if beyond:
-        joined = coupled.solve(coupled.segments(MODEL, FREQUENCY, 1.0, mesh))
-        joined_waves = coupled.analyse(joined.faces)
-        beyond_paper["coupled.decompose, joined BM (ratio 1)"] = (
-            lambda: coupled.decompose(joined, joined_waves))
+        joined = coupled_plate.solve(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh))
+        joined_waves = coupled_plate.analyse(joined.faces)
+        beyond_paper["coupled_plate.decompose, joined BM (ratio 1)"] = (
+            lambda: coupled_plate.decompose(joined, joined_waves))
     cases = {**paper, **(beyond_paper if beyond else {}), **post}
     out = {}
     for name, func in cases.items():
@@ -217,7 +218,7 @@ def growth(nxs=(256, 512, 1024, 2048, 4096), sections=((4, 4, 4), (8, 8, 8), (16
 #: The refined cross-sections, (ny_bm, ny_rest, nz): 8 x 4 (the paper's), 16 x 8, 32 x 16, 64 x 32.
 SECTIONS = ((4, 4, 4), (8, 8, 8), (16, 16, 16), (32, 32, 32))
 #: The block elimination is timed up to this many nodes per face (16 x 8: 153); beyond, it
-#: needs ``ducts.memory_estimate(mesh, "blocks")`` (7.5 GiB on 32 x 16) and minutes.
+#: needs ``duct_modes.memory_estimate(mesh, "blocks")`` (7.5 GiB on 32 x 16) and minutes.
 BLOCKS_UP_TO = 153
 
 
@@ -234,12 +235,12 @@ def sections_case(sections=SECTIONS, repeat: int = 3, nx: int = 512) -> list[dic
         mesh = Mesh(nx=nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
         reps = repeat if mesh.n_face <= 1000 else 1
         row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
-               "estimate_mib": {m: ducts.memory_estimate(mesh, m) / 2**20
+               "estimate_mib": {m: duct_modes.memory_estimate(mesh, m) / 2**20
                                 for m in ("modes", "blocks")}}
         row["modes"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="modes"),
                                reps, warmup=mesh.n_face <= 1000)
         seg = segments.segment_stiffness(MODEL, FREQUENCY, mesh)
-        row["rank"] = ducts.solve_pressure(ducts.duct_segments(seg)).rank
+        row["rank"] = duct_modes.solve_pressure(duct_modes.duct_segments(seg)).rank
         if mesh.n_face <= BLOCKS_UP_TO:
             row["blocks"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m,
                                                             method="blocks"), reps)
@@ -266,7 +267,7 @@ def wfe_sections_case(sections=((8, 8, 8), (16, 16, 16)), n_waves: int = 10,
 
 
 def convergence_case(sections=SECTIONS, nx: int = 512) -> dict:
-    """:func:`cochlea.convergence.across_sections` of the book's FE reading on ``sections``
+    """:func:`cochlea.studies.convergence.across_sections` of the book's FE reading on ``sections``
     (the book's convergence chapter stops at 32 x 16; this adds 64 x 32), with its wall
     time."""
     t0 = time.perf_counter()
@@ -295,13 +296,13 @@ def sweeps_case(n_frequencies: int = 256, n_serial: int = 16, kind: str = "dask"
 
     ``overhead_ratio``: a serial sweep of ``n_serial`` frequencies over the sum of its
     ``fe.solve`` calls (the fastest of three alternating runs each); ``scaling``:
-    :func:`cochlea.scaling.measure` of ``n_frequencies`` frequencies from 200 Hz to 10 kHz,
-    as a dict (with ``speedup`` and ``predicted``).
+    :func:`cochlea.studies.parallel_scaling.measure` of ``n_frequencies`` frequencies from 200 Hz to
+    10 kHz, as a dict (with ``speedup`` and ``predicted``).
     """
     import dataclasses
 
-    sweep_s, solves_s = scaling.serial_overhead(MODEL, np.geomspace(200, 1e4, n_serial))
-    s = scaling.measure(MODEL, np.geomspace(200, 1e4, n_frequencies), workers=(1, 2),
+    sweep_s, solves_s = parallel_scaling.serial_overhead(MODEL, np.geomspace(200, 1e4, n_serial))
+    s = parallel_scaling.measure(MODEL, np.geomspace(200, 1e4, n_frequencies), workers=(1, 2),
                         kind=kind, n_solve=8)
     out = dataclasses.asdict(s)
     out.update(speedup=s.speedup, predicted=[s.predict(i) for i in range(len(s.workers))],
@@ -315,10 +316,10 @@ def stacked_case(n_frequencies: int = 50, repeat: int = 5) -> list[dict]:
     """``fe.solve_many`` against ``fe.solve`` at each frequency (the fastest of ``repeat``
     alternating runs each), on the click chapter's 512 x (2 x 2) grid, where the
     frequencies are eliminated together, and on the paper's, where they are not."""
-    from cochlea import click
+    from cochlea import click_response
 
     model, out = MODEL, []
-    freqs = click.click_frequencies(20e-3, 10e3)[:n_frequencies]
+    freqs = click_response.click_frequencies(20e-3, 10e3)[:n_frequencies]
     for mesh in (Mesh(nx=512, ny_bm=2, ny_rest=2, nz=2), Mesh()):
         one, many = [], []
         for _ in range(repeat):

@@ -8,7 +8,7 @@ Each headline call is timed in a fresh Python process, in these environments:
 ``default``
     none of them set, nor ``COCHLEA_BLAS_THREADS``: what a user who installs the package and
     calls it from their own Python has (the package limits its own hot paths,
-    :mod:`cochlea.blas`);
+    :mod:`cochlea.base.blas`);
 ``default, limit off``
     the default environment with ``COCHLEA_BLAS_THREADS=inherit``: the package leaves BLAS
     on the threads the environment gives it (numpy's and scipy's OpenBLAS: one a core);
@@ -57,7 +57,7 @@ LIMITS_S = {"fe.solve, 32 x 16": 2.0, "fe.solve, 64 x 32": 8.0}
 def headline_calls(quick: bool = False) -> dict:
     """name -> (call, repeats): the headline analyses at 1 kHz on the book's FE reading."""
     from cochlea import BoxModel, Mesh, chambers, decomposition, fe, wfe
-    from cochlea.parameters import BM_MASS_FE
+    from cochlea.model.parameters import BM_MASS_FE
 
     model = BoxModel(bm_mass=BM_MASS_FE, stiffness_mass=BM_MASS_FE + 0.444)
     f, paper = 1000.0, Mesh()

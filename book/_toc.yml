@@ -14,5 +14,6 @@ chapters:
   - file: report
   - file: convergence
   - file: performance
+  - file: architecture
   - file: api
   - file: bibliography

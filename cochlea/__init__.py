@@ -4,47 +4,40 @@ A reproducible edition of "A Wave Finite Element Analysis of the Passive Cochlea
 Table 1 parameters, the analytic dispersion relation (Sec. II), the 3D box-model finite
 element model (Sec. III a), the wave finite element method (Sec. III b) and the
 decomposition of the finite element response into waves (Sec. IV).
+
+The package is built in layers, each a sub-package that imports only from the layers below
+it (the book's page "How the package is built" draws them)::
+
+    base            validation, the hot paths' BLAS threads
+    model           Table 1 (BoxModel), the partition, the mesh
+    discretisation  element matrices, a face's fluid matrices and duct modes, the segments
+    solvers         FE, WFE, decomposition, WKB, the analytic and 1D routes, SAFE
+    extensions      both chambers, the coupled plate, the plate strip, the state space
+    studies         sweeps, tuning, the click, convergence, parallel scaling
+    paper           readings, the study, quantities, claims, predictions, figures, plotting
+    cli             ``cochlea figures | sweep | ...``
+
+The modules a reader types are here under their short names: ``cochlea.fe`` is
+:mod:`cochlea.solvers.fe`, ``cochlea.BoxModel`` is :class:`cochlea.model.parameters.BoxModel`.
 """
 
-__version__ = "0.1.0"
+from .base import blas  # noqa: E402
+from .base.blas import blas_threads  # noqa: E402
+from .base.version import __version__  # noqa: E402
+from .discretisation import elements, section, segments  # noqa: E402
+from .extensions import chambers, coupled_plate, plate_strip, statespace  # noqa: E402
+from .model import mesh, parameters, partition  # noqa: E402
+from .model.mesh import Mesh  # noqa: E402
+from .model.parameters import BoxModel  # noqa: E402
+from .paper import claims, figures, plotting, predictions, quantities, readings, study  # noqa: E402
+from .paper.readings import Reading  # noqa: E402
+from .paper.study import Study  # noqa: E402
+from .solvers import decomposition, dispersion, duct_modes, fe, onedim, semi_analytic, wfe, wkb  # noqa: E402
+from .studies import click_response, convergence, parallel_scaling, sweeps, tuning  # noqa: E402
 
-from . import (  # noqa: E402  (the public modules)
-    blas,
-    chambers,
-    claims,
-    click,
-    coupled,
-    decomposition,
-    dispersion,
-    ducts,
-    elements,
-    fe,
-    mesh,
-    onedim,
-    outlook,
-    parameters,
-    partition,
-    quantities,
-    readings,
-    safe,
-    scaling,
-    segments,
-    statespace,
-    strip,
-    study,
-    sweeps,
-    tuning,
-    wfe,
-    wkb,
-)
-from .blas import blas_threads  # noqa: E402
-from .mesh import Mesh  # noqa: E402
-from .parameters import BoxModel  # noqa: E402
-from .readings import Reading  # noqa: E402
-from .study import Study  # noqa: E402
-
-__all__ = ["BoxModel", "Mesh", "Reading", "Study", "blas", "blas_threads", "chambers", "claims",
-           "click", "coupled", "decomposition", "dispersion", "ducts", "elements", "fe", "mesh",
-           "onedim", "outlook",
-           "parameters", "partition", "quantities", "readings", "safe", "scaling", "segments",
-           "statespace", "strip", "study", "sweeps", "tuning", "wfe", "wkb", "__version__"]
+__all__ = ["BoxModel", "Mesh", "Reading", "Study", "blas_threads", "__version__",
+           "blas", "chambers", "claims", "click_response", "convergence", "coupled_plate",
+           "decomposition", "dispersion", "duct_modes", "elements", "fe", "figures", "mesh",
+           "onedim", "parallel_scaling", "parameters", "partition", "plate_strip",
+           "plotting", "predictions", "quantities", "readings", "section", "segments",
+           "semi_analytic", "statespace", "study", "sweeps", "tuning", "wfe", "wkb"]

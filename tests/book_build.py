@@ -28,7 +28,7 @@ execute); it removes the stamp before every build, so a failed build, which with
 :func:`stale_reason` says why the build in ``book/_build`` cannot be used as it is, or
 returns None when it is up to date: the stamp exists, no source (every ``book/*.md``,
 ``_toc.yml``, ``_config.yml``, ``references.bib``, ``book/_ext/*.py``, the files under
-``book/_static/``, ``cochlea/*.py``)
+``book/_static/``, ``cochlea/**/*.py``)
 changed since that build started, every page of ``_toc.yml`` has its HTML (and every
 notebook chapter its executed notebook, ``book/_build/jupyter_execute/<page>.ipynb``), and
 no other build rewrote them afterwards. ``tests/test_notebooks.py`` then checks the
@@ -141,7 +141,7 @@ def sources(book: Path = BOOK, package: Path = ROOT / "cochlea") -> list[Path]:
             book / "_toc.yml", book / "_config.yml", book / "references.bib",
             *sorted((book / "_ext").glob("*.py")),
             *sorted(p for p in (book / "_static").rglob("*") if p.is_file()),
-            *sorted(package.glob("*.py"))]
+            *sorted(package.rglob("*.py"))]
 
 
 def built_files(book: Path = BOOK) -> list[Path]:

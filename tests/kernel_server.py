@@ -48,7 +48,7 @@ PRELOAD = ("IPython", "ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.de
            "sqlite3", "psutil", "tornado.queues", "numpy", "scipy.linalg", "scipy.sparse",
            "scipy.optimize", "scipy.integrate", "scipy.special", "matplotlib",
            "matplotlib.pyplot", "matplotlib_inline.backend_inline", "myst_nb", "cochlea",
-           "cochlea.plotting", "xarray", "dask")
+           "cochlea.paper.plotting", "xarray", "dask")
 
 #: The kernelspec's command, run as ``python -I -S -c LAUNCHER SOCKET {connection_file}``
 #: (and the options jupyter_client adds, the kernel's: ``KERNEL_ARGUMENTS`` of the build).

@@ -12,7 +12,7 @@ from cochlea import BoxModel, Mesh, segments
 #: The paper's FE plate mass 0.2 kg/m² (Sec. III a), Table 1 otherwise (stiffness from 0.2).
 PAPER = BoxModel(bm_mass=0.2)
 #: The reading of the book's FE figures: stiffness and damping from 0.2 kg/m² plus the FE
-#: grid's own long-wave added mass (cochlea.study's "fe_reading").
+#: grid's own long-wave added mass (cochlea.paper.study's "fe_reading").
 FE_READING = BoxModel(bm_mass=0.2,
                       stiffness_mass=0.2 + segments.added_mass(BoxModel(), Mesh()))
 #: An effectively rigid BM: natural frequency 1 GHz everywhere (length_scale >> L). Its

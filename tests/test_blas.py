@@ -8,8 +8,8 @@ from threadpoolctl import threadpool_limits
 from cochlea import BoxModel, Mesh, blas, blas_threads, fe, wfe
 
 COARSE = Mesh(nx=64, ny_bm=2, ny_rest=2, nz=2)
-pytestmark = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning",
-                                        "ignore::cochlea.wfe.AliasingWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning",
+                                        "ignore::cochlea.solvers.wfe.AliasingWarning")
 
 
 @blas.limit_threads
@@ -126,4 +126,4 @@ def test_the_decorated_functions_keep_their_signatures_and_docstrings():
     import inspect
 
     assert list(inspect.signature(fe.solve).parameters)[:3] == ["model", "frequency", "mesh"]
-    assert fe.solve.__module__ == "cochlea.fe" and "stapes" in fe.solve.__doc__
+    assert fe.solve.__module__ == "cochlea.solvers.fe" and "stapes" in fe.solve.__doc__

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cochlea import BoxModel, Mesh, Reading, decomposition, dispersion, fe, segments, wfe
-from cochlea.readings import READINGS
+from cochlea.paper.readings import READINGS
 
 ONE = BoxModel(bm_mass=0.2, chambers=1)
 TWO = BoxModel(bm_mass=0.2)
@@ -17,7 +17,7 @@ SMALL = Mesh(nx=128)
 # Meshes coarser than the paper's (nx < 512) on purpose, as in the rest of this file: there
 # Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
 # (segments.PlateWarning, an error under pyproject's filterwarnings); expected here.
-pytestmark = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 
 
 @pytest.mark.parametrize("bad", [0, 3, 2.0, True, "2", None])
@@ -88,7 +88,7 @@ def test_power_balance_detects_an_inconsistent_factor():
 
 # SMALL (nx = 128) does not resolve the slow wave's largest Re k (AliasingWarning); this test
 # checks only that the one-chamber model runs through wfe and decomposition.
-@pytest.mark.filterwarnings("ignore::cochlea.wfe.AliasingWarning")
+@pytest.mark.filterwarnings("ignore::cochlea.solvers.wfe.AliasingWarning")
 def test_wfe_and_decomposition_run_with_one_chamber():
     seg = segments.segment_stiffness(ONE, 1000.0, SMALL)
     res = fe.solve(seg)

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from cochlea import Study, claims
-from cochlea.readings import FIGURES, LITERAL
+from cochlea.paper.readings import FIGURES, LITERAL
 
 BOOK = Path(__file__).resolve().parents[1] / "book"
 KEY = r"""["']([a-z0-9_]+(?:@[a-z0-9-]+)?)["']"""
@@ -229,10 +229,10 @@ def test_every_prediction_claim_names_its_model():
 
 
 def test_outlook_identification_is_the_good_agreement_criterion():
-    from cochlea import outlook
+    from cochlea import predictions
 
     lo, hi = claims.CRITERIA["good agreement"][0]
-    assert outlook.IDENTIFIED == pytest.approx(hi - 1) == pytest.approx(1 - lo)
+    assert predictions.IDENTIFIED == pytest.approx(hi - 1) == pytest.approx(1 - lo)
 
 
 def test_reading_only_leaves_out_claims_whose_literal_twin_holds(monkeypatch, study):

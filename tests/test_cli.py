@@ -262,7 +262,7 @@ SWEEP_ERRORS = {
 def _main_error(capsys, args, mentions: str) -> int:
     """Run ``main(args)`` in this process (argument errors need no subprocess): it must exit
     with a one-line error on stderr; returns the exit status."""
-    from cochlea.__main__ import main
+    from cochlea.cli import main
 
     with pytest.raises(SystemExit) as info:
         main(args)
@@ -327,7 +327,7 @@ def test_sweep_scheduler_that_does_not_answer_fails_within_the_timeout(tmp_path)
 
 _CTRL_C_POOL = """
 import argparse, os, signal, sys, threading, time
-from cochlea.__main__ import _executor, _wind_down
+from cochlea.cli import _executor, _wind_down
 
 def pid_after(t):
     time.sleep(t)

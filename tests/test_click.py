@@ -1,4 +1,4 @@
-"""cochlea.click against closed forms (a delayed resonator), and the FE click's physics."""
+"""cochlea.click_response against closed forms (a delayed resonator), and the FE click's physics."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from models import FE_READING, SMALL
 
-from cochlea import click, sweeps, tuning
+from cochlea import click_response, sweeps, tuning
 
 F0, A, TAU = 1000.0, 2 * math.pi * 200.0, 2e-3      # Hz, 1/s, s
 RECORD, F_MAX = 0.05, 8000.0
@@ -31,8 +31,8 @@ def _gammatone_impulse(t):
 
 @pytest.fixture(scope="module")
 def resonator():
-    f = click.click_frequencies(RECORD, F_MAX)
-    return f, click.click(f, _gammatone_velocity(f), oversample=8)
+    f = click_response.click_frequencies(RECORD, F_MAX)
+    return f, click_response.click(f, _gammatone_velocity(f), oversample=8)
 
 
 def test_click_of_a_delayed_resonator_is_its_impulse_response(resonator):
@@ -83,11 +83,12 @@ def test_parseval_and_spectrum(resonator):
 def test_hysteretic_damping_is_not_causal():
     # A resonator with a complex stiffness K (1 + i eta), as the FE plate's, answers before
     # it is driven (a precursor); the viscous one with the same loss at resonance does not.
-    f = click.click_frequencies(0.05, 8000.0)
+    f = click_response.click_frequencies(0.05, 8000.0)
     w, w0, eta, delay = 2 * math.pi * f, 2 * math.pi * 500.0, 0.2, 2e-3
     viscous = 1j * w * eta * w0 / (w0**2 - w**2 + 1j * eta * w0 * w)
     hysteretic = 1j * w * eta * w0 / (w0**2 * (1 + 1j * eta) - w**2)
-    c = click.click(f, np.stack([viscous, hysteretic], 1) * np.exp(-1j * w * delay)[:, None])
+    both = np.stack([viscous, hysteretic], 1)
+    c = click_response.click(f, both * np.exp(-1j * w * delay)[:, None])
     visc, hyst = c.acausal_level()
     # the viscous one's energy before t = 0 is the Hann edge's side lobes 16 periods of
     # f_max before the drive (< -80 dB); the complex stiffness's sgn(f) part, a Hilbert
@@ -95,14 +96,14 @@ def test_hysteretic_damping_is_not_causal():
     assert visc < -80 and hyst > visc + 30
 
 
-SWEEP_GRID = click.click_frequencies(0.01, 12.8e3)         # df = 100 Hz, 128 frequencies
+SWEEP_GRID = click_response.click_frequencies(0.01, 12.8e3)         # df = 100 Hz, 128 frequencies
 
 
 @pytest.fixture(scope="module")
 def fe_click():
     ds = sweeps.sweep(FE_READING, SWEEP_GRID, SMALL)
     places = [10e-3, 15e-3]
-    return ds, places, click.click_at(ds, places, record=0.01)
+    return ds, places, click_response.click_at(ds, places, record=0.01)
 
 
 def test_fe_click_parseval_and_causality(fe_click):
@@ -119,7 +120,7 @@ def test_fe_click_glides_up_through_the_best_frequency(fe_click):
     ds, places, c = fe_click
     for i, x in enumerate(places):
         bf = tuning.tuning_at(ds, x).best_frequency
-        g = click.glide(c, i, floor_db=-10.0)
+        g = click_response.glide(c, i, floor_db=-10.0)
         # an upward glide: below BF on the rise, above it on the decay
         assert g.at(-10.0, "rise") < bf < g.at(-10.0, "decay")
         assert g.frequency[0] < g.frequency[np.argmax(g.envelope_db)] < g.frequency[-1]
@@ -145,22 +146,22 @@ def test_bad_click_input(kwargs, error, match):
     args = dict(frequency=_uniform(), response=np.ones(8, complex))
     args.update(kwargs)
     with pytest.raises(error, match=match):
-        click.click(args.pop("frequency"), args.pop("response"), **args)
+        click_response.click(args.pop("frequency"), args.pop("response"), **args)
 
 
 @pytest.mark.parametrize("x, match", [(-1e-3, r"x must lie in \[0, 0.035\]"),
                                       ([10e-3, 0.04], r"x must lie in \[0, 0.035\]")])
 def test_bad_click_places(fe_click, x, match):
     with pytest.raises(ValueError, match=match):
-        click.click_at(fe_click[0], x)
+        click_response.click_at(fe_click[0], x)
 
 
 @pytest.mark.parametrize("call, error, match", [
-    (lambda c: click.glide(c, 5), ValueError, "place must be an integer in"),
-    (lambda c: click.glide("c", 0), TypeError, "c must be a Click"),
-    (lambda c: click.glide(c, 0, floor_db=3.0), ValueError, "floor_db must be < 0"),
-    (lambda c: click.glide(c, 0).at(-10.0, "late"), ValueError, "side must be"),
-    (lambda c: click.click_frequencies(0.01, 100.0), ValueError, "f_max . record must be"),
+    (lambda c: click_response.glide(c, 5), ValueError, "place must be an integer in"),
+    (lambda c: click_response.glide("c", 0), TypeError, "c must be a Click"),
+    (lambda c: click_response.glide(c, 0, floor_db=3.0), ValueError, "floor_db must be < 0"),
+    (lambda c: click_response.glide(c, 0).at(-10.0, "late"), ValueError, "side must be"),
+    (lambda c: click_response.click_frequencies(0.01, 100.0), ValueError, "f_max . record must be"),
     (lambda c: c.onset(0.0), ValueError, "level_db must be < 0"),
     (lambda c: c.acausal_level(1.0), ValueError, "before must be <="),
     (lambda c: c.acausal_level("0"), TypeError, "before must be a finite real number"),

@@ -9,7 +9,16 @@ import numpy as np
 import pytest
 from models import PAPER, UNIFORM
 
-from cochlea import BoxModel, Mesh, coupled, decomposition, fe, safe, strip, wfe
+from cochlea import (
+    BoxModel,
+    Mesh,
+    coupled_plate,
+    decomposition,
+    fe,
+    plate_strip,
+    semi_analytic,
+    wfe,
+)
 from cochlea import segments as sg
 
 MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)        # the FE figures' reading
@@ -17,11 +26,11 @@ MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)        # the FE figures' rea
 
 @pytest.mark.parametrize("x", [5e-3, 10e-3, 20e-3])
 def test_ratio_zero_is_the_locally_reacting_safe(x):
-    k0 = coupled.wavenumbers(MODEL, 1000.0, x, 0.0)[:5]
+    k0 = coupled_plate.wavenumbers(MODEL, 1000.0, x, 0.0)[:5]
     # the same equations, solved by another route (balanced pencil): observed 1e-9-1e-7
-    np.testing.assert_allclose(k0, safe.wavenumbers(MODEL, 1000.0, x)[:5], rtol=1e-6)
+    np.testing.assert_allclose(k0, semi_analytic.wavenumbers(MODEL, 1000.0, x)[:5], rtol=1e-6)
     # and continuous as the ratio -> 0 (the coupling enters as sqrt(e): 1e-5 at 1e-10)
-    np.testing.assert_allclose(coupled.wavenumbers(MODEL, 1000.0, x, 1e-10)[:5], k0,
+    np.testing.assert_allclose(coupled_plate.wavenumbers(MODEL, 1000.0, x, 1e-10)[:5], k0,
                                rtol=1e-4)
 
 
@@ -30,8 +39,8 @@ def test_in_vacuo_plate_wave_converges_to_the_strip():
     model = BoxModel(bm_mass=0.2, damping_ratio=0.0, rho=1e-9)
     x, ratio = 25e-3, 0.1
     bending = float(model.stiffness(x)) / (math.pi / model.bm_width) ** 4
-    exact = strip.closed_form(ratio, 1000.0, model.bm_width, model.bm_mass, bending)[0]
-    errors = [np.abs(coupled.wavenumbers(model, 1000.0, x, ratio, Mesh(ny_bm=ny, ny_rest=4))
+    exact = plate_strip.closed_form(ratio, 1000.0, model.bm_width, model.bm_mass, bending)[0]
+    errors = [np.abs(coupled_plate.wavenumbers(model, 1000.0, x, ratio, Mesh(ny_bm=ny, ny_rest=4))
                      / exact - 1).min() for ny in (4, 8, 16)]
     # observed 2.0e-4, 1.3e-5, 8.0e-7: the cubic beam across y, fourth order
     assert errors[-1] < 2e-6 and all(a > 10 * b for a, b in zip(errors, errors[1:],
@@ -40,17 +49,17 @@ def test_in_vacuo_plate_wave_converges_to_the_strip():
 
 def test_a_second_wave_propagates_apically_only_with_coupling():
     x = 30e-3                              # apical of the 1 kHz place (21 mm)
-    assert not coupled.propagating(coupled.wavenumbers(MODEL, 1000.0, x, 0.0)).any()
-    k = coupled.wavenumbers(MODEL, 1000.0, x, 0.1)
-    assert coupled.propagating(k).sum() == 1
-    assert k[coupled.propagating(k)][0].real > 10e3      # a short BM flexural wave (1/m)
+    assert not coupled_plate.propagating(coupled_plate.wavenumbers(MODEL, 1000.0, x, 0.0)).any()
+    k = coupled_plate.wavenumbers(MODEL, 1000.0, x, 0.1)
+    assert coupled_plate.propagating(k).sum() == 1
+    assert k[coupled_plate.propagating(k)][0].real > 10e3      # a short BM flexural wave (1/m)
 
 
 @pytest.mark.parametrize("ratio, err", [(-1.0, ValueError), (math.nan, ValueError),
                                         (math.inf, ValueError), (None, TypeError)])
 def test_bad_ratio(ratio, err):
     with pytest.raises(err, match="ratio"):
-        coupled.wavenumbers(MODEL, 1000.0, 10e-3, ratio)
+        coupled_plate.wavenumbers(MODEL, 1000.0, 10e-3, ratio)
 
 
 @pytest.mark.parametrize("ratio", [0.0, 0.1, 1.0])
@@ -59,8 +68,8 @@ def test_the_section_has_every_finite_root(ratio, mesh):
     """det(Q0 + K Q1 + K^2 Q2) has degree n_face + 2 n_beam in K = k^2 when ratio > 0 (the
     plate's unknowns quadratic, the fluid's linear) and n_face at ratio 0 (Q1's rank): the
     linearisation in (b, f, K b) keeps them all and adds no spurious root."""
-    k = coupled.wavenumbers(MODEL, 1000.0, 20e-3, ratio, mesh)
-    n_beam = len(coupled.beam_matrices(MODEL.bm_width, mesh.ny_bm)[0])
+    k = coupled_plate.wavenumbers(MODEL, 1000.0, 20e-3, ratio, mesh)
+    n_beam = len(coupled_plate.beam_matrices(MODEL.bm_width, mesh.ny_bm)[0])
     assert len(k) == mesh.n_face + (2 * n_beam if ratio > 0 else 0)
     assert np.all(np.isfinite(k)) and np.all(k.imag <= 0)
 
@@ -75,20 +84,20 @@ def test_wfe_with_plate_unknowns_on_the_face_converges_to_the_section(ratio, x):
     The plate's flexural wave (ratio > 0) keeps the ACM plate's own error across the width:
     1.3 % with 4 elements, 0.34 % with 8 (bound: 2 %, 0.6 %).
     """
-    section = coupled.wavenumbers(MODEL, 1000.0, x, ratio)
+    section = coupled_plate.wavenumbers(MODEL, 1000.0, x, ratio)
     section = section[section.real < 10e3][:2]           # the slow wave, the fluid mode
     errors = []
     for delta in (MODEL.bm_width / 4, MODEL.bm_width / 8, MODEL.bm_width / 16):
-        k = coupled.wfe_wavenumbers(MODEL, 1000.0, x, ratio, length=delta)
+        k = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, x, ratio, length=delta)
         errors.append([np.abs(k / ks - 1).min() for ks in section])
     errors = np.array(errors)
     assert np.all(errors[-1] < 1e-3), errors
     assert np.all(errors[:-1] > 3 * errors[1:]), errors
     if ratio > 0:
         for mesh, bound in ((Mesh(), 2e-2), (Mesh(ny_bm=8, ny_rest=8), 6e-3)):
-            ks = coupled.wavenumbers(MODEL, 1000.0, x, ratio, mesh)
-            plate = ks[coupled.propagating(ks)][0]                    # the flexural wave
-            k = coupled.wfe_wavenumbers(MODEL, 1000.0, x, ratio, mesh,
+            ks = coupled_plate.wavenumbers(MODEL, 1000.0, x, ratio, mesh)
+            plate = ks[coupled_plate.propagating(ks)][0]                    # the flexural wave
+            k = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, x, ratio, mesh,
                                         length=MODEL.bm_width / (4 * mesh.ny_bm))
             assert np.abs(k / plate - 1).min() < bound
 
@@ -111,30 +120,30 @@ def today():
 
 @pytest.fixture(scope="module")
 def joined():
-    faces = coupled.segments(MODEL, 1000.0, 1.0, GRID)
-    res = coupled.solve(faces)
+    faces = coupled_plate.segments(MODEL, 1000.0, 1.0, GRID)
+    res = coupled_plate.solve(faces)
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)      # resolved on this grid
-        waves = coupled.analyse(faces)
-    return faces, res, waves, coupled.decompose(res, waves)
+        waves = coupled_plate.analyse(faces)
+    return faces, res, waves, coupled_plate.decompose(res, waves)
 
 
 def test_the_paper_segments_through_the_face_solvers_are_today_to_round_off(today):
-    """Ratio 0 (the slices not joined): coupled.solve / analyse / decompose of faces_of(seg)
+    """Ratio 0 (the slices not joined): coupled_plate.solve / analyse / decompose of faces_of(seg)
     are fe.solve / wfe.analyse / decomposition.decompose (observed 2e-15, 0, 2e-15)."""
     seg, res0, waves0, dec0 = today
-    faces = coupled.faces_of(seg)
-    res = coupled.solve(faces)
+    faces = coupled_plate.faces_of(seg)
+    res = coupled_plate.solve(faces)
     scale = np.abs(res0.v_bm).max()
     assert np.abs(res.v_bm - res0.v_bm).max() < 1e-12 * scale
     np.testing.assert_allclose(res.pressure, res0.pressure, rtol=0,
                                atol=1e-12 * np.abs(res0.pressure).max())
-    waves = coupled.analyse(faces)
+    waves = coupled_plate.analyse(faces)
     np.testing.assert_allclose(waves.k, waves0.k, rtol=1e-12)
-    dec = coupled.decompose(res, waves)
+    dec = coupled_plate.decompose(res, waves)
     for a, b in ((dec.forward, dec0.forward), (dec.backward, dec0.backward)):
         assert np.abs(a - b).max() < 1e-12 * scale
-    p_in, p_loss = coupled.power_balance(res)
+    p_in, p_loss = coupled_plate.power_balance(res)
     np.testing.assert_allclose([p_in, p_loss], fe.power_balance(res0), rtol=1e-12)
 
 
@@ -142,7 +151,7 @@ def test_joined_power_balance_and_completeness(joined):
     """Input power = plate loss (the fluid is lossless); the waves add up to the FE response
     (round-off: observed 1e-15 and 2e-12)."""
     _, res, _, dec = joined
-    p_in, p_loss = coupled.power_balance(res)
+    p_in, p_loss = coupled_plate.power_balance(res)
     assert p_in > 0 and abs(p_loss / p_in - 1) < 1e-10
     assert dec.residual() < 1e-8
 
@@ -187,11 +196,11 @@ def test_the_joined_models_segment_waves_are_the_uniform_segments(joined, x):
     section's SAFE limit is tested above; the slow wave and the flexural wave to 1e-9."""
     faces, _, waves, _ = joined
     n = int(np.argmin(np.abs(faces.x - x)))
-    k_one = coupled.wfe_wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID, length=faces.delta)
+    k_one = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID, length=faces.delta)
     for k in waves.k[n][np.abs(waves.lam[n]) > 0.1]:
         assert np.abs(k_one / k - 1).min() < 1e-9
-    section = coupled.wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID)
-    prop = section[coupled.propagating(section)]
+    section = coupled_plate.wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID)
+    prop = section[coupled_plate.propagating(section)]
     # the propagating wave (slow basally, flexural apically): within the Delta^2 error of
     # the WFE and the plate's error across its 4 elements (2 %, the bound tested above)
     assert np.abs(waves.k[n] / prop[0] - 1).min() < 2e-2
@@ -207,17 +216,17 @@ def test_the_joined_response_tends_to_the_locally_reacting_one_as_the_mesh_is_re
     for mesh in (Mesh(nx=nx, ny_bm=2, ny_rest=1, nz=1) for nx in (320, 640, 1280)):
         ref = fe.solve(MODEL, 1000.0, mesh)
         with pytest.warns(wfe.AliasingWarning, match="not resolved"):
-            faces = coupled.segments(MODEL, 1000.0, 1e-4, mesh)
-        res = coupled.solve(faces)
+            faces = coupled_plate.segments(MODEL, 1000.0, 1e-4, mesh)
+        res = coupled_plate.solve(faces)
         errors.append(np.abs(res.v_bm - ref.v_bm).max() / np.abs(ref.v_bm).max())
     assert errors[-1] < 2e-2 and errors[0] > 3 * errors[1] > 9 * errors[2], errors
 
 
 def test_the_joined_plate_at_ratio_zero_is_refused_by_the_fe_solve():
-    faces = coupled.segments(MODEL, 1000.0, 0.0, Mesh(nx=64, ny_bm=2, ny_rest=1, nz=1),
+    faces = coupled_plate.segments(MODEL, 1000.0, 0.0, Mesh(nx=64, ny_bm=2, ny_rest=1, nz=1),
                              centres=[10e-3])
     with pytest.raises(ValueError, match="faces_of"):
-        coupled.solve(faces)
+        coupled_plate.solve(faces)
 
 
 @pytest.mark.parametrize("ratio, err", [(-1.0, ValueError), (math.nan, ValueError),
@@ -225,26 +234,26 @@ def test_the_joined_plate_at_ratio_zero_is_refused_by_the_fe_solve():
                                         ("1", TypeError)])
 def test_bad_ratio_for_the_joined_segments(ratio, err):
     with pytest.raises(err, match="ratio"):
-        coupled.segments(MODEL, 1000.0, ratio, Mesh(nx=64))
+        coupled_plate.segments(MODEL, 1000.0, ratio, Mesh(nx=64))
 
 
 def test_bad_arguments_of_the_face_solvers(joined):
     faces, res, waves, _ = joined
     with pytest.raises(TypeError, match="faces"):
-        coupled.solve(None)
+        coupled_plate.solve(None)
     with pytest.raises(TypeError, match="seg"):
-        coupled.faces_of(faces)
+        coupled_plate.faces_of(faces)
     with pytest.raises(TypeError, match="res"):
-        coupled.decompose(faces)
-    other = coupled.segments(MODEL, 1000.0, 1.0, GRID, centres=[10e-3])    # one segment
+        coupled_plate.decompose(faces)
+    other = coupled_plate.segments(MODEL, 1000.0, 1.0, GRID, centres=[10e-3])    # one segment
     with pytest.raises(ValueError, match="same Faces"):
-        coupled.decompose(res, coupled.analyse(other))
+        coupled_plate.decompose(res, coupled_plate.analyse(other))
     with pytest.raises(ValueError, match="u must have shape"):
         waves.amplitudes(waves.phi[:1, :, 0], waves.q_forward[:1, :, 0])
     with pytest.raises(ValueError, match="which"):
         waves.bm_velocity("sideways")
     with pytest.raises(ValueError, match="column"):
-        waves.share(coupled.decompose(res, waves), 99, (0.0, 1.0))
+        waves.share(coupled_plate.decompose(res, waves), 99, (0.0, 1.0))
 
 
 def test_every_few_segments_gives_the_same_waves_and_split_there(joined):
@@ -252,16 +261,16 @@ def test_every_few_segments_gives_the_same_waves_and_split_there(joined):
     8 segments (0.55 mm) at a time, keeps the columns: the same k and contributions there
     (round-off, observed 1e-14 and 2e-15)."""
     faces, res, waves, dec = joined
-    few = coupled.analyse(faces, every=8)
+    few = coupled_plate.analyse(faces, every=8)
     i = few.index
     assert np.array_equal(i, np.arange(0, len(faces.x), 8)) and np.array_equal(few.x, faces.x[i])
     np.testing.assert_allclose(few.k, waves.k[i], rtol=1e-10)
-    part = coupled.decompose(res, few)
+    part = coupled_plate.decompose(res, few)
     scale = np.abs(dec.total).max()
     assert np.abs(part.forward - dec.forward[i]).max() < 1e-10 * scale
     assert part.residual() < 1e-8 and np.array_equal(part.total, res.v_bm[i])
     with pytest.raises(ValueError, match="every"):
-        coupled.analyse(faces, every=0)
+        coupled_plate.analyse(faces, every=0)
 
 
 @pytest.mark.parametrize("ratio", [0.1, 1.0])
@@ -273,9 +282,10 @@ def test_in_a_uniform_guide_each_wave_of_the_fe_response_advances_by_its_lambda(
     their smallness); bound 1e-5. No wave of the uniform guide is reflected back."""
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)
-        faces = coupled.segments(UNIFORM, 1000.0, ratio, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
-        waves = coupled.analyse(faces)
-    dec = coupled.decompose(coupled.solve(faces), waves)
+        mesh = Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)
+        faces = coupled_plate.segments(UNIFORM, 1000.0, ratio, mesh)
+        waves = coupled_plate.analyse(faces)
+    dec = coupled_plate.decompose(coupled_plate.solve(faces), waves)
     j = np.abs(waves.lam[0]) > 1e-2                     # the waves that reach a neighbour
     f = dec.forward[:, j]
     big = np.abs(f[:-1]) > 1e-4 * np.abs(dec.total).max()
@@ -287,15 +297,15 @@ def test_in_a_uniform_guide_each_wave_of_the_fe_response_advances_by_its_lambda(
 def test_table1_literal_two_propagating_waves_and_the_second_carries_almost_nothing():
     """Table 1 read literally at 1 kHz, ratio 1, 1024 segments (resolved): the full model's
     WFE has two waves propagating together apically only (from ~32 mm, as the sections of
-    cochlea.outlook), and the FE response there is wave 1's; the second propagating wave's
+    cochlea.paper.predictions), and the FE response there is wave 1's; the second propagating wave's
     RMS share is observed 4e-6 there (2e-3 over the whole cochlea); bound 1e-3 there."""
     model = PAPER                                       # Table 1 read literally
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)
-        res = coupled.solve(coupled.segments(model, 1000.0, 1.0, Mesh(nx=1024)))
-        waves = coupled.analyse(res.faces, every=16)
-    dec = coupled.decompose(res, waves)
-    prop = coupled.propagating(waves.k)
+        res = coupled_plate.solve(coupled_plate.segments(model, 1000.0, 1.0, Mesh(nx=1024)))
+        waves = coupled_plate.analyse(res.faces, every=16)
+    dec = coupled_plate.decompose(res, waves)
+    prop = coupled_plate.propagating(waves.k)
     two = prop.sum(axis=1) >= 2
     cols = np.unique(np.nonzero(prop)[1])
     assert len(cols) == 2 and cols[0] == 0 and prop.sum(axis=1).max() == 2

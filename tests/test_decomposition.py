@@ -8,8 +8,8 @@ import pytest
 from models import FE_READING, PAPER, UNIFORM
 
 from cochlea import decomposition, fe, wfe
-from cochlea.fe import FEResult
-from cochlea.mesh import Mesh
+from cochlea.model.mesh import Mesh
+from cochlea.solvers.fe import FEResult
 
 # The same guide, exactly uniform (exp(-x / 1e300) == 1.0: all segments identical) and 8.75 mm
 # long, so that a wave decaying at 1.1-3.2 mm^-1 stays far above round-off along it.
@@ -19,7 +19,7 @@ EXACT = UNIFORM.replace(length_scale=1e300, length=UNIFORM.length / 4)
 # Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
 # there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
 # (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
-COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Tests of cochlea.dispersion: the analytic wavenumbers of Sec. II (Eqs. 5-14)."""
+"""Tests of cochlea.solvers.dispersion: the analytic wavenumbers of Sec. II (Eqs. 5-14)."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cochlea import dispersion
-from cochlea.parameters import BoxModel
+from cochlea.model.parameters import BoxModel
 
 MODELS = [BoxModel(), BoxModel(stiffness_mass=0.3)]
 MODEL_IDS = ["literal", "stiffness_mass=0.3"]

@@ -1,4 +1,5 @@
-"""Tests of cochlea.ducts: the FE model solved in the grid's rigid-duct modes (Sec. III a).
+"""Tests of cochlea.solvers.duct_modes: the FE model solved in the grid's rigid-duct modes (Sec. III
+a).
 
 The duct-mode elimination must give today's block elimination (fe.solve(method="blocks"))
 to round-off, on the paper's 8 x 4 cross-section and on 16 x 8, for one and two chambers.
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 from models import PAPER, PAPER_MESH, SMALL
 
-from cochlea import Mesh, ducts, fe, quantities, segments
+from cochlea import Mesh, duct_modes, fe, quantities, section, segments
 
 SECTIONS = {"8x4": PAPER_MESH, "16x8": Mesh(nx=512, ny_bm=8, ny_rest=8, nz=8)}
 
@@ -56,8 +57,8 @@ def test_modes_result_has_the_same_structure(both_solvers):
 
 def test_basis_diagonalises_the_face():
     model, mesh = PAPER, SECTIONS["16x8"]
-    b = ducts.duct_basis(model, mesh)
-    cs = segments.cross_section(model, mesh)
+    b = section.duct_basis(model, mesh)
+    cs = section.cross_section(model, mesh)
     phi = np.kron(b.y_modes, b.z_modes)
     # Phi^T Myz Phi = I and Phi^T Kyz Phi = diag(kappa^2): exact up to the eigensolver's
     # round-off (relative to the largest eigenvalue, 1e-13 allows the 153-size products)
@@ -71,7 +72,7 @@ def test_basis_diagonalises_the_face():
 
 
 def test_duct_segments_are_the_segments_in_duct_modes(small_segments):
-    ds = ducts.duct_segments(small_segments)
+    ds = duct_modes.duct_segments(small_segments)
     phi = np.kron(np.eye(2), np.kron(ds.basis.y_modes, ds.basis.z_modes))
     for n in (0, 100, 255):
         ref = phi.T @ small_segments.dense(n) @ phi
@@ -79,21 +80,21 @@ def test_duct_segments_are_the_segments_in_duct_modes(small_segments):
 
 
 def test_zero_tolerance_keeps_every_direction(small_segments, small_result):
-    ds = ducts.duct_segments(small_segments)
-    full = ducts.solve_pressure(ds, tolerance=0.0)
+    ds = duct_modes.duct_segments(small_segments)
+    full = duct_modes.solve_pressure(ds, tolerance=0.0)
     assert full.rank <= SMALL.n_face
     assert _rel(full.pressure, small_result.pressure) < 1e-11
     # nothing dropped: the elimination is exact, its first correction already round-off
     assert full.corrections[0] < 1e-11 and full.steps <= 3
-    default = ducts.solve_pressure(ds)
+    default = duct_modes.solve_pressure(ds)
     assert default.rank <= full.rank
     assert _rel(default.pressure, small_result.pressure) < 1e-11
 
 
 def test_kronecker_rows_equal_the_dense_bm_rows():
     mesh = Mesh(nx=8, ny_bm=4, ny_rest=3, nz=5)
-    b = ducts.duct_basis(PAPER, mesh)
-    rows, e = ducts._Rows(b), b.bm_rows
+    b = section.duct_basis(PAPER, mesh)
+    rows, e = duct_modes._Rows(b), b.bm_rows
     rng = np.random.default_rng(1)
     a = rng.standard_normal((mesh.n_face, 3)) + 1j * rng.standard_normal((mesh.n_face, 3))
     g = rng.standard_normal((b.n_bm, 3)) + 1j * rng.standard_normal((b.n_bm, 3))
@@ -107,14 +108,14 @@ def test_kronecker_rows_equal_the_dense_bm_rows():
 
 def test_refinement_operator_is_the_system_matrix_in_duct_modes(small_segments):
     """The exact operator the refinement's residuals use is ``Phi^T A Phi`` face by face."""
-    ds = ducts.duct_segments(small_segments)
+    ds = duct_modes.duct_segments(small_segments)
     mesh = small_segments.mesh
     phi = np.kron(ds.basis.y_modes, ds.basis.z_modes)
     rng = np.random.default_rng(2)
     a = rng.standard_normal((mesh.nx, mesh.n_face)) + 1j * rng.standard_normal(
         (mesh.nx, mesh.n_face))
     ref = (fe.system_matrix(small_segments) @ (a @ phi.T).ravel()).reshape(a.shape) @ phi
-    got = ducts._operator(ds, ducts._Rows(ds.basis), a)
+    got = duct_modes._operator(ds, duct_modes._Rows(ds.basis), a)
     assert _rel(got, ref) < 1e-12
 
 
@@ -124,17 +125,17 @@ def test_default_tolerance_reaches_round_off_in_two_steps(section):
     of the solution at 1 kHz (observed 7e-7 on 8 x 4, 1.3e-6 on 16 x 8) and one more step
     reaches round-off."""
     seg = segments.segment_stiffness(PAPER, 1000.0, SECTIONS[section])
-    sol = ducts.solve_pressure(ducts.duct_segments(seg))
+    sol = duct_modes.solve_pressure(duct_modes.duct_segments(seg))
     assert sol.corrections[0] < 1e-5 and sol.steps == 2
     assert sol.corrections[-1] < 1e-11
 
 
 def test_refinement_that_does_not_converge_says_so(small_segments, monkeypatch):
-    monkeypatch.setattr(ducts, "MAX_STEPS", 2)
+    monkeypatch.setattr(duct_modes, "MAX_STEPS", 2)
     with pytest.raises(ValueError, match=r"the duct-mode refinement did not converge in 2 "
                                          r"steps at frequency=1000\.0 Hz \(last correction "
                                          r"[0-9.e+-]+ of the solution\)"):
-        ducts.solve_pressure(ducts.duct_segments(small_segments), tolerance=1e-4)
+        duct_modes.solve_pressure(duct_modes.duct_segments(small_segments), tolerance=1e-4)
 
 
 @pytest.mark.parametrize("corrections, done", [
@@ -145,7 +146,7 @@ def test_refinement_that_does_not_converge_says_so(small_segments, monkeypatch):
     ([1e-6, 9e-7], False),                                # not halving, far from round-off
 ])
 def test_refinement_stops_at_round_off(corrections, done):
-    assert ducts._converged(corrections) is done
+    assert duct_modes._converged(corrections) is done
 
 
 def test_auto_solves_small_faces_by_blocks(small_segments, small_result):
@@ -174,17 +175,17 @@ def test_a_mesh_too_fine_is_refused_before_allocating(method):
 
 def test_memory_estimate_grows_as_described():
     fine = Mesh(nx=512, ny_bm=16, ny_rest=16, nz=16)
-    blocks, modes = (ducts.memory_estimate(fine, m) for m in ("blocks", "modes"))
+    blocks, modes = (duct_modes.memory_estimate(fine, m) for m in ("blocks", "modes"))
     # 32 x 16 by blocks: about 7.4 GiB measured (issue 12); the estimate within a factor 2
     assert 3.7 * 2**30 < blocks < 14.8 * 2**30
     assert modes < 2**30 < blocks
     with pytest.raises(MemoryError, match=r"method='modes' needs less"):
-        ducts.check_memory(fine, "blocks", available=2**30)
-    assert ducts.check_memory(fine, "modes", available=2**30) == modes
+        duct_modes.check_memory(fine, "blocks", available=2**30)
+    assert duct_modes.check_memory(fine, "modes", available=2**30) == modes
 
 
 # ---- cost growth --------------------------------------------------------------------------
-@pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+@pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 def test_cost_growth_returns_data():
     g = quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2)), nx=32)
     assert g.n_face.tolist() == [6, 15] and g.seconds.shape == (2,)
@@ -194,24 +195,24 @@ def test_cost_growth_returns_data():
 
 # ---- bad input ----------------------------------------------------------------------------
 def _bad_calls(seg):
-    ds = ducts.duct_segments(seg)
+    ds = duct_modes.duct_segments(seg)
     return [
         (lambda: fe.solve(seg, method="gauss"), ValueError,
          r"method must be 'auto', 'modes' or 'blocks', got 'gauss'"),
-        (lambda: ducts.memory_estimate("mesh", "modes"), TypeError, r"mesh must be a Mesh"),
-        (lambda: ducts.memory_estimate(SMALL, "dense"), ValueError,
+        (lambda: duct_modes.memory_estimate("mesh", "modes"), TypeError, r"mesh must be a Mesh"),
+        (lambda: duct_modes.memory_estimate(SMALL, "dense"), ValueError,
          r"method must be 'modes' or 'blocks', got 'dense'"),
-        (lambda: ducts.check_memory(SMALL, "modes", available=-1), ValueError,
+        (lambda: duct_modes.check_memory(SMALL, "modes", available=-1), ValueError,
          r"available must be an integer >= 0, got -1"),
-        (lambda: ducts.check_memory(SMALL, "modes", available=1.5), TypeError,
+        (lambda: duct_modes.check_memory(SMALL, "modes", available=1.5), TypeError,
          r"available must be an integer"),
-        (lambda: ducts.duct_basis(None, SMALL), TypeError, r"model must be a BoxModel"),
-        (lambda: ducts.duct_basis(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),
-        (lambda: ducts.duct_segments(PAPER), TypeError, r"seg must be the Segments of"),
-        (lambda: ducts.solve_pressure(seg), TypeError, r"ds must be the DuctSegments of"),
-        (lambda: ducts.solve_pressure(ds, tolerance=1e-3), ValueError,
+        (lambda: section.duct_basis(None, SMALL), TypeError, r"model must be a BoxModel"),
+        (lambda: section.duct_basis(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),
+        (lambda: duct_modes.duct_segments(PAPER), TypeError, r"seg must be the Segments of"),
+        (lambda: duct_modes.solve_pressure(seg), TypeError, r"ds must be the DuctSegments of"),
+        (lambda: duct_modes.solve_pressure(ds, tolerance=1e-3), ValueError,
          r"tolerance must be <= 0\.0001, got 0\.001"),
-        (lambda: ducts.solve_pressure(ds, tolerance=-1.0), ValueError,
+        (lambda: duct_modes.solve_pressure(ds, tolerance=-1.0), ValueError,
          r"tolerance must be >= 0"),
         (lambda: ds.dense(256), ValueError, r"n must be an integer in \[0, 255\], got 256"),
         (lambda: quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1),)), ValueError,

@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 
 from cochlea import elements, segments
-from cochlea.mesh import Mesh
-from cochlea.parameters import BoxModel
+from cochlea.model.mesh import Mesh
+from cochlea.model.parameters import BoxModel
 
 SIZES = [(1.0, 1.0, 1.0), (0.068e-3, 0.075e-3, 0.25e-3), (2e-3, 0.1e-3, 0.3e-3)]
 
@@ -167,7 +167,7 @@ def test_slice_modal_projection_of_radial_mode_is_half(nx):
 
 
 @pytest.mark.parametrize("nx", [64, 256, 512])
-@pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+@pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 def test_slice_sine_mode_has_the_model_natural_frequency(nx):
     """The x-uniform sine mode of every slice vibrates at w_n(x) of Eq. 11, on any mesh.
 

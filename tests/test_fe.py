@@ -1,4 +1,4 @@
-"""Tests of cochlea.fe: the full 3D finite element model of Sec. III a (Eqs. 15-25)."""
+"""Tests of cochlea.solvers.fe: the full 3D finite element model of Sec. III a (Eqs. 15-25)."""
 
 import math
 
@@ -8,13 +8,13 @@ import scipy.sparse.linalg as spla
 from models import FE_READING, PAPER, RIGID, SMALL
 
 from cochlea import fe, segments
-from cochlea.mesh import Mesh
-from cochlea.parameters import BoxModel
+from cochlea.model.mesh import Mesh
+from cochlea.model.parameters import BoxModel
 
 # Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
 # there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
 # (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
-COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 
 
 def _at(x, xs, v):

@@ -1,4 +1,4 @@
-"""Tests of cochlea.figures: figure data on a small study, and input checks."""
+"""Tests of cochlea.paper.figures: figure data on a small study, and input checks."""
 
 import pytest
 

@@ -1,4 +1,4 @@
-"""Tests of cochlea.__main__'s Python entry points (the command line itself: test_cli).
+"""Tests of cochlea.cli's Python entry points (the command line itself: test_cli).
 
 pytest's doctest collection skips ``__main__.py``; its Examples are run here.
 """
@@ -7,7 +7,7 @@ import doctest
 
 import pytest
 
-import cochlea.__main__ as cli
+import cochlea.cli as cli
 
 
 def test_docstring_examples_run():

@@ -1,4 +1,4 @@
-"""Tests of cochlea.mesh: the structured grid's counts, coordinates and input checks."""
+"""Tests of cochlea.model.mesh: the structured grid's counts, coordinates and input checks."""
 
 import numpy as np
 import pytest

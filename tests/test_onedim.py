@@ -1,4 +1,4 @@
-"""cochlea.onedim: the exact 1D box model against closed forms, and the WKB launch."""
+"""cochlea.solvers.onedim: the exact 1D box model against closed forms, and the WKB launch."""
 
 from __future__ import annotations
 

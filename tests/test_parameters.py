@@ -1,4 +1,4 @@
-"""Tests of cochlea.parameters: Table 1 of the paper and the BM distributions (Eqs. 10-13)."""
+"""Tests of cochlea.model.parameters: Table 1 of the paper and the BM distributions (Eqs. 10-13)."""
 
 import dataclasses
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from cochlea import parameters
-from cochlea.parameters import BoxModel
+from cochlea.base import validation
+from cochlea.model.parameters import BoxModel
 
 # Round-off of a handful of float operations on O(1) quantities.
 ROUNDOFF = 1e-12
@@ -194,27 +194,27 @@ def test_scalar_position_gives_a_scalar():
 
 
 @pytest.mark.parametrize("call, error, pattern", [
-    (lambda: parameters.check_real("tol", "1"), TypeError, r"tol must be a finite real number"),
-    (lambda: parameters.check_real("tol", -1.0, 0.0), ValueError, r"tol must be >= 0\.0, got"),
-    (lambda: parameters.check_real("p", 0.6, high=0.5), ValueError, r"p must be <= 0\.5, got"),
-    (lambda: parameters.check_integer("n", np.int64(-1), 0), ValueError,
+    (lambda: validation.check_real("tol", "1"), TypeError, r"tol must be a finite real number"),
+    (lambda: validation.check_real("tol", -1.0, 0.0), ValueError, r"tol must be >= 0\.0, got"),
+    (lambda: validation.check_real("p", 0.6, high=0.5), ValueError, r"p must be <= 0\.5, got"),
+    (lambda: validation.check_integer("n", np.int64(-1), 0), ValueError,
      r"n must be an integer >= 0, got np\.int64\(-1\)"),
-    (lambda: parameters.check_integer("n", True), TypeError, r"n must be an integer, got bool"),
-    (lambda: parameters.check_index("n", 5, 5), ValueError, r"n must be an integer in \[0, 4\]"),
-    (lambda: parameters.check_instance("mesh", 3, BoxModel), TypeError,
+    (lambda: validation.check_integer("n", True), TypeError, r"n must be an integer, got bool"),
+    (lambda: validation.check_index("n", 5, 5), ValueError, r"n must be an integer in \[0, 4\]"),
+    (lambda: validation.check_instance("mesh", 3, BoxModel), TypeError,
      r"mesh must be a BoxModel, got int 3"),
-    (lambda: parameters.check_array("v", [[1.0], [1.0, 2.0]]), TypeError,
+    (lambda: validation.check_array("v", [[1.0], [1.0, 2.0]]), TypeError,
      r"v must be a real array, got"),
-    (lambda: parameters.check_array("v", [1 + 1j]), TypeError,
+    (lambda: validation.check_array("v", [1 + 1j]), TypeError,
      r"v must be a real array, got an array of complex128"),
-    (lambda: parameters.check_array("v", [True]), TypeError, r"v must be a real array"),
-    (lambda: parameters.check_array("v", [1.0, np.inf]), ValueError, r"v must be finite"),
-    (lambda: parameters.check_array("v", np.ones(3), ndim=2), ValueError,
+    (lambda: validation.check_array("v", [True]), TypeError, r"v must be a real array"),
+    (lambda: validation.check_array("v", [1.0, np.inf]), ValueError, r"v must be finite"),
+    (lambda: validation.check_array("v", np.ones(3), ndim=2), ValueError,
      r"v must be a 2D array, got shape \(3,\)"),
-    (lambda: parameters.check_frequency(float("inf")), ValueError,
+    (lambda: validation.check_frequency(float("inf")), ValueError,
      r"frequency must be finite and > 0 Hz, got inf"),
-    (lambda: parameters.check_positions([]), ValueError, r"x must hold at least one position"),
-    (lambda: parameters.check_positions(np.ones((2, 2))), ValueError,
+    (lambda: validation.check_positions([]), ValueError, r"x must hold at least one position"),
+    (lambda: validation.check_positions(np.ones((2, 2))), ValueError,
      r"x must be a scalar or a 1D array"),
 ], ids=["real-type", "real-low", "real-high", "int-low", "int-bool", "index", "instance",
         "array-ragged", "array-complex", "array-bool", "array-inf", "array-ndim",

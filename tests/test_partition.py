@@ -10,7 +10,18 @@ import numpy as np
 import pytest
 from models import PAPER, PAPER_MESH, SMALL
 
-from cochlea import BoxModel, Mesh, dispersion, fe, onedim, partition, safe, segments, sweeps, wfe
+from cochlea import (
+    BoxModel,
+    Mesh,
+    dispersion,
+    fe,
+    onedim,
+    partition,
+    segments,
+    semi_analytic,
+    sweeps,
+    wfe,
+)
 
 
 @dataclass(frozen=True)
@@ -64,8 +75,8 @@ def test_passive_limits_reproduce_dispersion_and_safe(part):
     m1 = BoxModel(bm_mass=0.3)
     np.testing.assert_allclose(onedim.solve(m1.replace(partition=part), 1e3, x).v_bm,
                                onedim.solve(m1, 1e3, x).v_bm, rtol=1e-12)
-    np.testing.assert_allclose(safe.wavenumbers(PAPER.replace(partition=part), 1e3, 10e-3),
-                               safe.wavenumbers(PAPER, 1e3, 10e-3), rtol=1e-10)
+    np.testing.assert_allclose(semi_analytic.wavenumbers(PAPER.replace(partition=part), 1e3, 10e-3),
+                               semi_analytic.wavenumbers(PAPER, 1e3, 10e-3), rtol=1e-10)
 
 
 def test_wfe_slow_wave_against_eq9_with_the_same_impedance():

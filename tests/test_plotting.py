@@ -1,9 +1,9 @@
-"""Tests of cochlea.plotting: each drawing function draws, and rejects bad input."""
+"""Tests of cochlea.paper.plotting: each drawing function draws, and rejects bad input."""
 
 import numpy as np
 import pytest
 
-from cochlea import BoxModel, outlook, plotting
+from cochlea import BoxModel, plotting, predictions
 
 X = np.linspace(0.0, 35e-3, 8)
 V = np.exp(-1j * 1e3 * X)
@@ -148,8 +148,8 @@ def test_bad_chamber_plots(call, error, match):
     (lambda: plotting.propagation_counts(), TypeError, "needs at least one Propagation"),
     (lambda: plotting.propagation_counts("counts"), TypeError, r"propagations\[0\] must be"),
     (lambda: plotting.propagation_counts(
-        outlook.propagating_counts(BoxModel(), [1e3], [0.0], [5e-3]),
-        outlook.propagating_counts(BoxModel(), [2e3], [0.0], [5e-3])), ValueError,
+        predictions.propagating_counts(BoxModel(), [1e3], [0.0], [5e-3]),
+        predictions.propagating_counts(BoxModel(), [2e3], [0.0], [5e-3])), ValueError,
      r"propagations\[1\] has other frequencies"),
 ])
 def test_bad_issue14_plots(call, error, match):
@@ -158,7 +158,7 @@ def test_bad_issue14_plots(call, error, match):
 
 
 def _growth(exponent=1.5, n_face=(45, 153, 561)):
-    from cochlea.quantities import CostGrowth
+    from cochlea.paper.quantities import CostGrowth
     n = np.array(n_face)
     return CostGrowth(sections=((4, 4, 4), (8, 8, 8), (16, 16, 16)), n_face=n,
                       seconds=0.01 * (n / 45.0) ** exponent, exponent=exponent,

@@ -237,7 +237,7 @@ def test_scan_catches(sentence: str) -> None:
 
 @pytest.mark.parametrize("sentence", [
     "$$\\omega_n = 2\\pi \\cdot 20000 e^{-x/l}$$ (eq11)",              # the paper's equation
-    "`fe.solve(model, 1000.0)` and {func}`cochlea.fe.solve`",
+    "`fe.solve(model, 1000.0)` and {func}`cochlea.solvers.fe.solve`",
     "Eqs. (10), (12) and (13), Eqs. 23–25, Fig. 5(b), Figs. 1–7, Table 1's mass",
     "the 1D and 3D models; 256 segments; the 16 × 8 grid; wave 1's shape",
     "$2p$, $e^{-2x/l}$, $\\eta = 2\\zeta_0$, $k^{3/2}$",

@@ -1,4 +1,4 @@
-"""WFE against SAFE (:mod:`cochlea.safe`): an independent route to the slow wave.
+"""WFE against SAFE (:mod:`cochlea.solvers.semi_analytic`): an independent route to the slow wave.
 
 The semi-analytic finite element (SAFE) method of the cross-section (Bartoli et al. 2006;
 Nilsson and Finnveden 2008, in the paper) assumes p(x, y, z) = P(y, z) exp(-ikx) and a BM
@@ -20,13 +20,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from cochlea import BoxModel, Mesh, safe, segments, wfe
+from cochlea import BoxModel, Mesh, section, segments, semi_analytic, wfe
 
 MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)
 
 
 def safe_wavenumbers(model, frequency, mesh, x):
-    return safe.wavenumbers(model, frequency, x, mesh)
+    return semi_analytic.wavenumbers(model, frequency, x, mesh)
 
 
 def _wfe_slow_at(x: float, nx: int) -> complex:
@@ -52,7 +52,7 @@ def test_safe_rigid_bm_limit_is_the_duct():
     rigid = MODEL.replace(omega_base=2 * math.pi * 1e9)
     mesh = Mesh()
     k = safe_wavenumbers(rigid, 1000.0, mesh, 0.0)
-    cs = segments.cross_section(rigid, mesh)
+    cs = section.cross_section(rigid, mesh)
     kappa2 = scipy.linalg.eigh(cs.stiffness, cs.mass, eigvals_only=True)
     k0sq = (2 * math.pi * 1000.0 / rigid.sound_speed) ** 2
     duct = np.sqrt((k0sq - kappa2).astype(complex))

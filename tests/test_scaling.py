@@ -1,4 +1,5 @@
-"""cochlea.scaling: the cost model's arithmetic, and its input checks; plotting.sweep_scaling.
+"""cochlea.studies.parallel_scaling: the cost model's arithmetic, and its input checks;
+plotting.sweep_scaling.
 
 (A measurement itself runs in the docstring example, and in the performance chapter.)
 """
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import plotting, scaling
+from cochlea import parallel_scaling, plotting
 
 
 def _scaling(**changes):
@@ -19,7 +20,7 @@ def _scaling(**changes):
                 t_serial=0.01,
                 load=0.5, cpus=2)
     args.update(changes)
-    return scaling.Scaling(**args)
+    return parallel_scaling.Scaling(**args)
 
 
 def test_cost_model_terms():
@@ -47,20 +48,21 @@ def test_the_figure_draws_the_model_and_the_measurement():
 
 
 @pytest.mark.parametrize("call, error, match", [
-    (lambda: scaling.measure(PAPER, [1e3], SMALL, kind="threads"), ValueError,
+    (lambda: parallel_scaling.measure(PAPER, [1e3], SMALL, kind="threads"), ValueError,
      r"kind must be one of \('process', 'dask'\), got 'threads'"),
-    (lambda: scaling.measure(PAPER, [1e3], SMALL, workers=[1, 0]), ValueError,
+    (lambda: parallel_scaling.measure(PAPER, [1e3], SMALL, workers=[1, 0]), ValueError,
      r"workers\[1\] must be an integer >= 1, got 0"),
-    (lambda: scaling.measure(PAPER, [1e3], SMALL, workers=2), TypeError,
+    (lambda: parallel_scaling.measure(PAPER, [1e3], SMALL, workers=2), TypeError,
      r"workers must be an iterable of worker counts, got int 2"),
-    (lambda: scaling.measure(PAPER, [1e3], SMALL, workers=[]), ValueError,
+    (lambda: parallel_scaling.measure(PAPER, [1e3], SMALL, workers=[]), ValueError,
      r"workers must hold at least one worker count"),
-    (lambda: scaling.measure(PAPER, [1e3], SMALL, n_empty=0), ValueError,
+    (lambda: parallel_scaling.measure(PAPER, [1e3], SMALL, n_empty=0), ValueError,
      r"n_empty must be an integer >= 1, got 0"),
-    (lambda: scaling.measure(PAPER, [], SMALL), ValueError,
+    (lambda: parallel_scaling.measure(PAPER, [], SMALL), ValueError,
      r"frequencies must hold at least one frequency"),
-    (lambda: scaling.measure("model", [1e3], SMALL), TypeError, r"model must be a BoxModel"),
-    (lambda: scaling.serial_overhead(PAPER, [-1.0], SMALL), ValueError,
+    (lambda: parallel_scaling.measure("model", [1e3], SMALL), TypeError,
+     r"model must be a BoxModel"),
+    (lambda: parallel_scaling.serial_overhead(PAPER, [-1.0], SMALL), ValueError,
      r"frequencies\[0\] must be finite and > 0 Hz"),
     (lambda: _scaling().parts(2), ValueError, r"i must be an integer in \[-2, 1\], got 2"),
     (lambda: _scaling().parts(0, had=1), TypeError, r"had must be True or False, got 1"),

@@ -1,4 +1,4 @@
-"""Tests of cochlea.segments: input checks, read-only segments and their methods.
+"""Tests of cochlea.discretisation.segments: input checks, read-only segments and their methods.
 
 The physics of D~(n) is tested through the FE model (test_fe), the WFE (test_wfe) and the
 plate slice (test_elements); here: what the public functions accept and return.
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import BoxModel, Mesh, segments
-from cochlea.partition import plate_stiffness
+from cochlea import BoxModel, Mesh, section, segments
+from cochlea.model.partition import plate_stiffness
 
 
 def test_dense_equals_fluid_plus_bm(small_segments):
@@ -60,7 +60,7 @@ def _bad_calls(seg, res):
          r"frequency must be finite and > 0 Hz, got 0\.0"),
         (lambda: segments.segment_stiffness(PAPER, 1000.0, Mesh(nx=8, ny_rest=0)), ValueError,
          r"ny_rest must be >= 1 when the BM is narrower"),
-        (lambda: segments.cross_section(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),
+        (lambda: section.cross_section(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),
         (lambda: segments.stapes_flux(PAPER, -1.0, SMALL), ValueError,
          r"frequency must be finite and > 0 Hz"),
         (lambda: segments.stapes_flux(PAPER, 1000.0, SMALL, velocity=np.nan), ValueError,
@@ -122,10 +122,10 @@ def test_added_mass_bad_method():
 
 
 def test_the_fluid_part_is_the_kronecker_form_exactly():
-    from cochlea.elements import linear_1d
+    from cochlea.discretisation.elements import linear_1d
 
     for mesh in (Mesh(nx=64), Mesh(nx=64, ny_bm=4, ny_rest=3, nz=5)):
-        cs = segments.cross_section(PAPER, mesh)
+        cs = section.cross_section(PAPER, mesh)
         kx, mx = linear_1d(mesh.spacing(PAPER))
         k0sq = (2 * np.pi * 1000.0 / PAPER.sound_speed) ** 2
         ref = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cochlea import elements, strip
+from cochlea import elements, plate_strip
 
 D, M, B = 1e-9, 0.2, 0.3e-3                                # N m, kg/m², m
 CUT_ON = (math.pi / B) ** 2 * math.sqrt(D / M) / (2 * math.pi)   # Hz, first radial mode
@@ -17,10 +17,10 @@ CUT_ON = (math.pi / B) ** 2 * math.sqrt(D / M) / (2 * math.pi)   # Hz, first rad
 @pytest.mark.parametrize("multiple", [0.5, 2.0])           # evanescent / propagating
 def test_wfe_strip_converges_to_the_closed_form(ratio, multiple):
     f = multiple * CUT_ON
-    exact = strip.closed_form(ratio, f, B, M, D)[0]
+    exact = plate_strip.closed_form(ratio, f, B, M, D)[0]
     errors = []
     for ny in (4, 8, 16):
-        k = strip.wavenumbers(ratio, f, B, M, D, n_elements=ny, length=B / (2 * ny))
+        k = plate_strip.wavenumbers(ratio, f, B, M, D, n_elements=ny, length=B / (2 * ny))
         errors.append(np.abs(k / exact - 1).min())
     # observed 0.8e-3 to 1.4e-3 at 16 elements, each halving of the elements dividing the
     # error by 3.4 to 3.9 (the non-conforming ACM plate's second order): bounds 2e-3, 3x
@@ -29,14 +29,14 @@ def test_wfe_strip_converges_to_the_closed_form(ratio, multiple):
 
 
 def test_propagating_wave_is_forward_and_real():
-    k = strip.wavenumbers(1.0, 2 * CUT_ON, B, M, D)
-    exact = strip.closed_form(1.0, 2 * CUT_ON, B, M, D)[0]
+    k = plate_strip.wavenumbers(1.0, 2 * CUT_ON, B, M, D)
+    exact = plate_strip.closed_form(1.0, 2 * CUT_ON, B, M, D)[0]
     nearest = k[np.argmin(np.abs(k - exact))]
     assert nearest.real > 0 and abs(nearest.imag) < 1e-6 * abs(nearest)   # undamped
 
 
 def test_isotropic_limit_is_the_package_plate():
-    k, m = strip.orthotropic_plate(1e-4, 0.75e-4, 1.0)
+    k, m = plate_strip.orthotropic_plate(1e-4, 0.75e-4, 1.0)
     k0, m0 = elements.acm_plate(1e-4, 0.75e-4)
     np.testing.assert_allclose(k, k0, rtol=1e-12, atol=1e-12 * np.abs(k0).max())
     np.testing.assert_allclose(m, m0, rtol=1e-12)
@@ -46,6 +46,6 @@ def test_isotropic_limit_is_the_package_plate():
                                         (math.inf, ValueError), ("1", TypeError)])
 def test_bad_ratio(ratio, err):
     with pytest.raises(err, match="ratio"):
-        strip.wavenumbers(ratio, 1e3, B, M, D)
+        plate_strip.wavenumbers(ratio, 1e3, B, M, D)
     with pytest.raises(err, match="ratio"):
-        strip.orthotropic_plate(1e-4, 1e-4, ratio)
+        plate_strip.orthotropic_plate(1e-4, 1e-4, ratio)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cochlea import Mesh, Study, claims, quantities
-from cochlea.readings import FIGURES, LITERAL, Reading
+from cochlea.paper.readings import FIGURES, LITERAL, Reading
 
 SMALL = Mesh(nx=64)
 

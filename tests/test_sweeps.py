@@ -1,4 +1,4 @@
-"""Tests of cochlea.sweeps: bisection, peak places and mesh studies, and their input checks.
+"""Tests of cochlea.studies.sweeps: bisection, peak places and mesh studies, and their input checks.
 
 (The FE peak's place map is tested in test_fe::test_peak_place_follows_the_exponential_map.)
 """

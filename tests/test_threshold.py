@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from cochlea import Mesh, Study, sweeps
-from cochlea.readings import FIGURES, LITERAL, Reading
+from cochlea.paper.readings import FIGURES, LITERAL, Reading
 
 
 @pytest.fixture(scope="module")

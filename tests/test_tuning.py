@@ -1,4 +1,4 @@
-"""cochlea.tuning against a single resonance in closed form, and the sweep engine."""
+"""cochlea.studies.tuning against a single resonance in closed form, and the sweep engine."""
 
 from __future__ import annotations
 

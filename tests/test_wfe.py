@@ -1,4 +1,4 @@
-"""Tests of cochlea.wfe: the wave finite element method of Sec. III b (Eqs. 26-32)."""
+"""Tests of cochlea.solvers.wfe: the wave finite element method of Sec. III b (Eqs. 26-32)."""
 
 import math
 
@@ -8,13 +8,13 @@ import scipy.linalg
 from models import FE_READING, PAPER, RIGID, SMALL, UNIFORM
 from scipy.optimize import linear_sum_assignment
 
-from cochlea import BoxModel, fe, safe, segments, wfe
-from cochlea.mesh import Mesh
+from cochlea import BoxModel, fe, section, segments, semi_analytic, wfe
+from cochlea.model.mesh import Mesh
 
 # Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
 # there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
 # (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
-COARSE = pytest.mark.filterwarnings("ignore::cochlea.segments.PlateWarning")
+COARSE = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 
 
 def _dense(seg, n):
@@ -109,7 +109,7 @@ def test_left_eigenvectors_give_unit_amplitudes(paper_waves):
 def test_rigid_bm_duct_modes_second_order():
     f = 20e3
     omega = 2 * math.pi * f
-    cs = segments.cross_section(RIGID, Mesh())
+    cs = section.cross_section(RIGID, Mesh())
     kappa2 = scipy.linalg.eigh(cs.stiffness, cs.mass, eigvals_only=True)   # transverse, 1/m^2
     k_exact = np.sqrt((omega / RIGID.sound_speed) ** 2 - kappa2 + 0j)
     k_exact = np.where(k_exact.imag > 0, -k_exact, k_exact)
@@ -341,7 +341,7 @@ def test_n_waves_slow_wave_on_16x8_converges_to_safe(x):
     mesh = Mesh(nx=1024, ny_bm=8, ny_rest=8, nz=8)
     seg = segments.segment_stiffness(model, 1000.0, mesh, centres=[x])
     k = wfe.analyse(seg, track=False, n_waves=10).k[0]
-    k_safe = safe.wavenumbers(model, 1000.0, x, mesh)
+    k_safe = semi_analytic.wavenumbers(model, 1000.0, x, mesh)
     assert abs(k[0] / k_safe[0] - 1) < 1.5e-4
     # and the ten least attenuated SAFE roots are the ten WFE waves, each within its
     # O((k Delta)^2) discretisation error (|k| Delta < 0.2 here: 1e-2 bounds (k Delta)^2 / 3)

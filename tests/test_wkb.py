@@ -1,4 +1,4 @@
-"""Tests of cochlea.wkb: the WKB response of one wave (1D law and the WFE flux law)."""
+"""Tests of cochlea.solvers.wkb: the WKB response of one wave (1D law and the WFE flux law)."""
 
 
 import numpy as np
@@ -7,8 +7,8 @@ from models import UNIFORM
 from scipy.special import hankel2
 
 from cochlea import fe, wfe, wkb
-from cochlea.mesh import Mesh
-from cochlea.segments import stapes_flux
+from cochlea.discretisation.segments import stapes_flux
+from cochlea.model.mesh import Mesh
 
 
 def test_constant_k_is_a_plane_wave():

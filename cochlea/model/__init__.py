@@ -1,0 +1,6 @@
+"""The model: Table 1 (:class:`BoxModel`), the partition's dynamics and the mesh.
+"""
+
+from . import mesh, parameters, partition
+
+__all__ = ["mesh", "parameters", "partition"]
