@@ -7,6 +7,7 @@ inside a function (a deferred import is a dependency all the same).
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -92,3 +93,15 @@ def test_the_short_names_a_reader_types():
                  "decomposition", "dispersion", "partition", "sweeps", "blas_threads"):
         assert hasattr(cochlea, name) and name in cochlea.__all__
     assert cochlea.fe is cochlea.solvers.fe
+
+
+def test_nothing_cites_an_issue_number():
+    """Code, tests and book explain themselves: no "issue N" that a reader cannot look up."""
+    root = PACKAGE.parent
+    files = [*PACKAGE.rglob("*.py"), *(root / "tests").glob("*.py"),
+             *(root / "benchmarks").glob("*.py"), *(root / "book").glob("*.md"),
+             root / "README.md", root / "CONTRIBUTING.md", root / "environment-notes.md"]
+    pattern = re.compile(r"\bissues? \d+|\bissue #\d+", re.IGNORECASE)
+    hits = [f"{p.relative_to(root)}:{i}: {line.strip()}" for p in files
+            for i, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
+    assert not hits, "\n".join(hits)

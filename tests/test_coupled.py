@@ -1,4 +1,4 @@
-"""The cross-section with a BM joined along x (issue 14, point 3): limits and convergence."""
+"""The cross-section with a BM joined along x: limits and convergence."""
 
 from __future__ import annotations
 

@@ -176,7 +176,7 @@ def test_a_mesh_too_fine_is_refused_before_allocating(method):
 def test_memory_estimate_grows_as_described():
     fine = Mesh(nx=512, ny_bm=16, ny_rest=16, nz=16)
     blocks, modes = (duct_modes.memory_estimate(fine, m) for m in ("blocks", "modes"))
-    # 32 x 16 by blocks: about 7.4 GiB measured (issue 12); the estimate within a factor 2
+    # 32 x 16 by blocks: about 7.4 GiB measured; the estimate within a factor 2
     assert 3.7 * 2**30 < blocks < 14.8 * 2**30
     assert modes < 2**30 < blocks
     with pytest.raises(MemoryError, match=r"method='modes' needs less"):

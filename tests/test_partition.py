@@ -1,4 +1,4 @@
-"""The partition as one pluggable part (issue 14): passive limits, Zweig's active BM."""
+"""The partition as one pluggable part: passive limits, Zweig's active BM."""
 
 from __future__ import annotations
 

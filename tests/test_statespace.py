@@ -1,4 +1,4 @@
-"""The 1D state-space model and the stable range of Zweig's gain (issue 14)."""
+"""The 1D state-space model and the stable range of Zweig's gain."""
 
 from __future__ import annotations
 

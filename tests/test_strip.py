@@ -1,4 +1,4 @@
-"""The in-vacuo orthotropic BM strip: WFE against the closed form, converging (issue 14)."""
+"""The in-vacuo orthotropic BM strip: WFE against the closed form, converging."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Both chambers explicitly (cochlea.extensions.chambers, issue 13): the exact checks against the
+"""Both chambers explicitly (cochlea.extensions.chambers): the exact checks against the
 mirrored model and the closed forms, the long-wave two-duct model, the physiological drive
 and bad input."""
 

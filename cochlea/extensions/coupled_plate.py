@@ -1,4 +1,4 @@
-"""The BM as an orthotropic plate joined along x (issue 14, point 3): waves and FE model.
+"""The BM as an orthotropic plate joined along x: waves and FE model.
 
 The paper's BM is locally reacting: its plate slices are not joined along x. Joined into the
 orthotropic strip of :mod:`cochlea.extensions.plate_strip` (stiffness ratio ``e = D_x / D_y``,

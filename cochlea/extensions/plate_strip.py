@@ -1,4 +1,4 @@
-"""The BM as an orthotropic plate strip coupled along its length, in vacuo (issue 14, point 3).
+"""The BM as an orthotropic plate strip coupled along its length, in vacuo.
 
 The paper's BM is locally reacting: its plate slices are not joined along x. Joined, they
 make one orthotropic plate strip of width ``B``, simply supported along ``y = 0`` and

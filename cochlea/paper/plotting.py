@@ -1076,7 +1076,7 @@ def click_image(time, x, v, arrival=None) -> Figure:
     return fig
 
 
-# ---- Beyond the passive BM (issue 14) ---------------------------------------------------
+# ---- Beyond the passive BM ---------------------------------------------------
 
 def _curve_sets(name: str, sets, n: int) -> list[np.ndarray]:
     if not isinstance(sets, list | tuple) or not sets:
