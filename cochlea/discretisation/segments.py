@@ -48,7 +48,7 @@ from ..base.validation import (
     check_positions,
 )
 from ..model.mesh import Mesh
-from ..model.parameters import BoxModel
+from ..model.parameters import BoxModel, warn_above_base
 from ..model.partition import plate_stiffness
 from .elements import BMSlice, bm_slice, linear_1d
 from .section import CrossSection, _model_mesh, cross_section, duct_basis
@@ -342,6 +342,7 @@ def resolve(model, frequency, mesh, caller: str) -> Segments:
             raise TypeError(f"{caller}(segments) takes no {' or '.join(extra)}: the segments "
                             f"carry their own (frequency={model.frequency} Hz, "
                             f"mesh={model.mesh}); got {', '.join(extra)} as well")
+        warn_above_base(model.model, model.frequency, caller, stacklevel=4)
         return model
     if not isinstance(model, BoxModel):
         raise TypeError(f"{caller}: model must be a BoxModel or the Segments of "
@@ -350,7 +351,9 @@ def resolve(model, frequency, mesh, caller: str) -> Segments:
     if frequency is None:
         raise TypeError(f"{caller}(model, frequency, mesh=None): frequency (Hz) is required "
                         "with a BoxModel")
-    return segment_stiffness(model, frequency, mesh)
+    seg = segment_stiffness(model, frequency, mesh)
+    warn_above_base(model, seg.frequency, caller, stacklevel=4)
+    return seg
 
 
 class PlateWarning(UserWarning):

@@ -21,13 +21,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..base.validation import _check_real, check_frequency, check_positions
 
-__all__ = ["BoxModel", "BM_MASS_1D", "BM_MASS_FE"]
+__all__ = ["BoxModel", "AboveBaseWarning", "warn_above_base", "BM_MASS_1D", "BM_MASS_FE",
+           "PARTITION_METHODS"]
 
 #: Table 1's "1D BM mass", kg/m²: the moving mass plus the fluid's added mass, used with 1D
 #: fluid coupling (Eq. 6).
@@ -36,6 +38,29 @@ BM_MASS_1D = 0.3
 BM_MASS_FE = 0.2
 #: What :class:`BoxModel` asks of its ``partition`` (:class:`cochlea.model.partition.Partition`).
 PARTITION_METHODS = ("impedance", "plate_stiffness", "check_stable")
+
+
+class AboveBaseWarning(UserWarning):
+    """A frequency above the natural frequency of the BM's base (Eq. 11, ``omega_base``).
+
+    No place along the box is characteristic there: the response is largest at the stapes
+    and falls from it, so a "peak place" or a tonotopic reading of the result means little.
+    The result itself is computed as asked.
+    """
+
+
+def warn_above_base(model: BoxModel, frequency: float, caller: str, stacklevel: int = 2) -> None:
+    """Warn (:class:`AboveBaseWarning`) if ``frequency`` (Hz) is above ``model``'s base.
+
+    ``caller`` names the function in the message; ``stacklevel`` counts from the caller of
+    this function, as :func:`warnings.warn`'s does.
+    """
+    base = model.omega_base / (2 * math.pi)
+    if frequency > base * (1 + 1e-12):
+        warnings.warn(f"{caller}: {frequency:g} Hz is above the natural frequency of the BM's "
+                      f"base, {base:g} Hz (omega_base / 2 pi): no place along the box is "
+                      "characteristic, and the response has no travelling-wave peak",
+                      AboveBaseWarning, stacklevel=stacklevel + 1)
 
 
 @dataclass(frozen=True)

@@ -34,13 +34,14 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..base.validation import check_frequency
+from ..base.validation import _seal, check_frequency
 from ..discretisation import segments
 from ..extensions import statespace
 from ..model.mesh import Mesh
@@ -61,6 +62,21 @@ CASES = {
     "fe": ("fe", LITERAL),
     "fe_reading": ("fe", FIGURES),
 }
+
+
+def _read_only(value):
+    """A result as a study hands it out: its arrays (and those of a result dataclass or a
+    tuple) read-only, so that no caller can change what the cache holds."""
+    if isinstance(value, np.ndarray):
+        return _seal(value)
+    if isinstance(value, tuple):
+        return tuple(_read_only(v) for v in value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        for f in dataclasses.fields(value):
+            item = getattr(value, f.name)
+            if isinstance(item, np.ndarray | tuple):
+                _read_only(item)
+    return value
 
 
 @dataclass(frozen=True)
@@ -130,7 +146,7 @@ class Study:
 
     def _get(self, key, make):
         if key not in self._cache:
-            self._cache[key] = make()
+            self._cache[key] = _read_only(make())
         return self._cache[key]
 
     def fe_added_mass(self, mesh: Mesh | None = None, chambers: int = 2) -> float:
@@ -232,12 +248,14 @@ class Study:
 
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:
         """The two forward roots of Eq. (9) followed continuously, ``(len(x), 2)``."""
-        return dispersion.wavenumbers_3d(self.model(case, "analytic"), x, self.frequency)
+        return _read_only(dispersion.wavenumbers_3d(self.model(case, "analytic"), x,
+                                                    self.frequency))
 
     def one_d_root(self, x: np.ndarray, chambers: int = 2) -> np.ndarray:
         """The forward root of Eq. (7) with Table 1's 1D mass 0.3 kg/m², ``(len(x),)``."""
         reading = LITERAL if chambers == 2 else Reading(chambers=chambers)
-        return dispersion.wavenumber_1d(self.model(("one_d", reading)), x, self.frequency)
+        return _read_only(dispersion.wavenumber_1d(self.model(("one_d", reading)), x,
+                                                   self.frequency))
 
     # ---- the outlook (Sec. V) ------------------------------------------------------------
     def stable_gain(self) -> float:
