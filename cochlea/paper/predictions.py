@@ -14,9 +14,9 @@ The paper closes with two sentences about models it does not build:
 * *"It is only when additional forms of longitudinal coupling are included in the model,
   that multiple propagating modes might be expected"* — :func:`propagating_counts` counts
   the waves that propagate together at each place
-  (:func:`cochlea.extensions.coupled_plate.propagating`: less than a neper lost per wavelength) in
-  the cross-section with the BM joined along x (:mod:`cochlea.extensions.coupled_plate`; ratio ``e =
-  0`` is the paper's locally reacting BM).
+  (:func:`cochlea.extensions.coupled_plate.section.propagating`: less than a neper lost per
+  wavelength) in the cross-section with the BM joined along x
+  (:mod:`cochlea.extensions.coupled_plate`; ratio ``e = 0`` is the paper's locally reacting BM).
 
 Examples
 --------
@@ -175,7 +175,8 @@ class Propagation:
     places : ndarray, shape (n_f,)
         The characteristic place of each frequency (Eq. 11's map), m.
     counts : ndarray of int, shape (n_f, n_e, n_x)
-        The number of propagating waves (:func:`cochlea.extensions.coupled_plate.propagating`).
+        The number of propagating waves
+        (:func:`cochlea.extensions.coupled_plate.section.propagating`).
     """
 
     frequencies: np.ndarray
@@ -220,7 +221,7 @@ def propagating_counts(model: BoxModel, frequencies, ratios, x=None,
         Hz, each > 0.
     ratios : array_like
         ``e = D_x / D_y``, each finite and ``>= 0``
-        (:func:`cochlea.extensions.coupled_plate.wavenumbers`).
+        (:func:`cochlea.extensions.coupled_plate.section.wavenumbers`).
     x : array_like, optional
         Positions, m (default every 2 mm from 1 mm).
     mesh : Mesh, optional
