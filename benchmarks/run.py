@@ -121,10 +121,10 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
             lambda: statespace.growth_rate(model_1d, 100, 8),
         "coupled_plate.wavenumbers (one section, ratio 0.1)":
             lambda: coupled_plate.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh),
-        "coupled FE, joined BM (segments + solve, ratio 1)":
-            lambda: coupled_plate.solve(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh)),
-        "coupled WFE, joined BM (segments + analyse, ratio 1)":
-            lambda: coupled_plate.analyse(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh)),
+        "coupled FE, joined BM (faces + solve, ratio 1)":
+            lambda: coupled_plate.solve(coupled_plate.faces(MODEL, FREQUENCY, 1.0, mesh)),
+        "coupled WFE, joined BM (faces + analyse, ratio 1)":
+            lambda: coupled_plate.analyse(coupled_plate.faces(MODEL, FREQUENCY, 1.0, mesh)),
     }
     post = {
         "decomposition.decompose": lambda: decomposition.decompose(res, waves),
@@ -132,7 +132,7 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
             res, waves, decomposition.wkb_normalise(waves, iterate=True)),
     }
     if beyond:
-        joined = coupled_plate.solve(coupled_plate.segments(MODEL, FREQUENCY, 1.0, mesh))
+        joined = coupled_plate.solve(coupled_plate.faces(MODEL, FREQUENCY, 1.0, mesh))
         joined_waves = coupled_plate.analyse(joined.faces)
         beyond_paper["coupled_plate.decompose, joined BM (ratio 1)"] = (
             lambda: coupled_plate.decompose(joined, joined_waves))

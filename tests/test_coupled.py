@@ -120,7 +120,7 @@ def today():
 
 @pytest.fixture(scope="module")
 def joined():
-    faces = coupled_plate.segments(MODEL, 1000.0, 1.0, GRID)
+    faces = coupled_plate.faces(MODEL, 1000.0, 1.0, GRID)
     res = coupled_plate.solve(faces)
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)      # resolved on this grid
@@ -216,14 +216,14 @@ def test_the_joined_response_tends_to_the_locally_reacting_one_as_the_mesh_is_re
     for mesh in (Mesh(nx=nx, ny_bm=2, ny_rest=1, nz=1) for nx in (320, 640, 1280)):
         ref = fe.solve(MODEL, 1000.0, mesh)
         with pytest.warns(wfe.AliasingWarning, match="not resolved"):
-            faces = coupled_plate.segments(MODEL, 1000.0, 1e-4, mesh)
+            faces = coupled_plate.faces(MODEL, 1000.0, 1e-4, mesh)
         res = coupled_plate.solve(faces)
         errors.append(np.abs(res.v_bm - ref.v_bm).max() / np.abs(ref.v_bm).max())
     assert errors[-1] < 2e-2 and errors[0] > 3 * errors[1] > 9 * errors[2], errors
 
 
 def test_the_joined_plate_at_ratio_zero_is_refused_by_the_fe_solve():
-    faces = coupled_plate.segments(MODEL, 1000.0, 0.0, Mesh(nx=64, ny_bm=2, ny_rest=1, nz=1),
+    faces = coupled_plate.faces(MODEL, 1000.0, 0.0, Mesh(nx=64, ny_bm=2, ny_rest=1, nz=1),
                              centres=[10e-3])
     with pytest.raises(ValueError, match="faces_of"):
         coupled_plate.solve(faces)
@@ -234,7 +234,7 @@ def test_the_joined_plate_at_ratio_zero_is_refused_by_the_fe_solve():
                                         ("1", TypeError)])
 def test_bad_ratio_for_the_joined_segments(ratio, err):
     with pytest.raises(err, match="ratio"):
-        coupled_plate.segments(MODEL, 1000.0, ratio, Mesh(nx=64))
+        coupled_plate.faces(MODEL, 1000.0, ratio, Mesh(nx=64))
 
 
 def test_bad_arguments_of_the_face_solvers(joined):
@@ -245,7 +245,7 @@ def test_bad_arguments_of_the_face_solvers(joined):
         coupled_plate.faces_of(faces)
     with pytest.raises(TypeError, match="res"):
         coupled_plate.decompose(faces)
-    other = coupled_plate.segments(MODEL, 1000.0, 1.0, GRID, centres=[10e-3])    # one segment
+    other = coupled_plate.faces(MODEL, 1000.0, 1.0, GRID, centres=[10e-3])    # one segment
     with pytest.raises(ValueError, match="same Faces"):
         coupled_plate.decompose(res, coupled_plate.analyse(other))
     with pytest.raises(ValueError, match="u must have shape"):
@@ -283,7 +283,7 @@ def test_in_a_uniform_guide_each_wave_of_the_fe_response_advances_by_its_lambda(
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)
         mesh = Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)
-        faces = coupled_plate.segments(UNIFORM, 1000.0, ratio, mesh)
+        faces = coupled_plate.faces(UNIFORM, 1000.0, ratio, mesh)
         waves = coupled_plate.analyse(faces)
     dec = coupled_plate.decompose(coupled_plate.solve(faces), waves)
     j = np.abs(waves.lam[0]) > 1e-2                     # the waves that reach a neighbour
@@ -302,7 +302,7 @@ def test_table1_literal_two_propagating_waves_and_the_second_carries_almost_noth
     model = PAPER                                       # Table 1 read literally
     with warnings.catch_warnings():
         warnings.simplefilter("error", wfe.AliasingWarning)
-        res = coupled_plate.solve(coupled_plate.segments(model, 1000.0, 1.0, Mesh(nx=1024)))
+        res = coupled_plate.solve(coupled_plate.faces(model, 1000.0, 1.0, Mesh(nx=1024)))
         waves = coupled_plate.analyse(res.faces, every=16)
     dec = coupled_plate.decompose(res, waves)
     prop = coupled_plate.propagating(waves.k)

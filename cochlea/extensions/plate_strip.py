@@ -18,7 +18,7 @@ mode's cut-on ``w_n = q_n^2 sqrt(D_y / m)`` and one evanescent pair. :func:`wave
 computes the same waves with the wave finite element method on the package's ACM plate
 elements (a slice of ``n_elements`` across, length ``Delta``, its two edges the WFE faces),
 and :func:`closed_form` the relation above. With the fluid the plate's unknowns sit on the
-WFE face beside the pressures: :func:`cochlea.extensions.coupled_plate.fe.segments`.
+WFE face beside the pressures: :func:`cochlea.extensions.coupled_plate.fe.faces`.
 
 Examples
 --------

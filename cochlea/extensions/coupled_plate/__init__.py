@@ -11,7 +11,7 @@ each is defined once, in the module of its concept:
   them propagate, and the in-vacuo plate's flexural wave;
 * :mod:`cochlea.extensions.coupled_plate.fe`: the whole, non-uniform cochlea's segments with
   the plate edge's unknowns on their faces (:class:`~cochlea.extensions.coupled_plate.fe.Faces`,
-  built by :func:`~cochlea.extensions.coupled_plate.fe.segments`, or by
+  built by :func:`~cochlea.extensions.coupled_plate.fe.faces`, or by
   :func:`~cochlea.extensions.coupled_plate.fe.faces_of` from the paper's condensed segments),
   their FE response and its power balance;
 * :mod:`cochlea.extensions.coupled_plate.waves`: every segment's WFE waves, tracked along x,
@@ -19,7 +19,7 @@ each is defined once, in the module of its concept:
 """
 
 from . import fe, section, waves
-from .fe import Faces, Response, faces_of, power_balance, segments, solve
+from .fe import Faces, Response, faces, faces_of, power_balance, solve
 from .section import (
     beam_matrices,
     flexural_wavenumber,
@@ -30,6 +30,6 @@ from .section import (
 from .waves import FaceWaves, analyse, decompose, wfe_wavenumbers
 
 __all__ = ["beam_matrices", "wavenumbers", "wfe_wavenumbers", "propagating",
-           "propagating_waves", "Faces", "segments", "faces_of", "Response", "solve",
+           "propagating_waves", "Faces", "faces", "faces_of", "Response", "solve",
            "power_balance", "FaceWaves", "analyse", "decompose", "flexural_wavenumber",
            "fe", "section", "waves"]

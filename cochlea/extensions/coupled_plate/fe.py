@@ -1,6 +1,6 @@
 """The joined plate along the whole cochlea: its segments' faces and their FE model.
 
-Along the whole, non-uniform cochlea the joined plate is built by :func:`segments`: each
+Along the whole, non-uniform cochlea the joined plate is built by :func:`faces`: each
 segment's face carries the pressures (Pa) *and* the plate edge's ``w, dw/dx, dw/dy``
 (scaled), the plate simply supported along its long edges and at both ends (:class:`Faces`,
 the segment's dynamic stiffness, Eqs. 15, 16, 18, nothing condensed). :func:`solve` joins
@@ -44,7 +44,7 @@ from ...solvers.wfe import AliasingWarning
 from ..plate_strip import _slice
 from .section import _flexural
 
-__all__ = ["Faces", "segments", "faces_of", "Response", "solve", "power_balance"]
+__all__ = ["Faces", "faces", "faces_of", "Response", "solve", "power_balance"]
 
 
 @dataclass(frozen=True)
@@ -54,7 +54,7 @@ class Faces:
     Each segment ``n`` has the dynamic stiffness :meth:`dense` ``(n)`` (complex symmetric)
     on its left-face then right-face unknowns, each face ``[p (n_face pressures, Pa); u (the
     plate edge's free w, dw/dx, dw/dy, scaled)]``: a part ``common`` to all segments plus
-    ``varying[n]`` on the unknowns ``vary``. Built by :func:`segments` (the plate
+    ``varying[n]`` on the unknowns ``vary``. Built by :func:`faces` (the plate
     joined along x) or :func:`faces_of` (the paper's condensed, locally reacting segments,
     whose face holds the pressures only).
 
@@ -102,7 +102,7 @@ class Faces:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> f = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
+    >>> f = faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
     >>> f.common.shape, f.varying.shape, f.vary.tolist()  # the plate slices: 2 x 5 DOFs
     ((26, 26), (512, 10, 10), [8, 9, 10, 11, 12, 21, 22, 23, 24, 25])
     >>> d = f.dense([7])[0]
@@ -197,9 +197,9 @@ class Faces:
 
 
 @limit_threads
-def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None,
-             centres=None, length: float | None = None) -> Faces:
-    """The segments of the box model with its BM joined along x into one orthotropic plate.
+def faces(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None,
+          centres=None, length: float | None = None) -> Faces:
+    """The :class:`Faces` of the box model with its BM joined along x into an orthotropic plate.
 
     Each segment is the fluid of :mod:`cochlea.discretisation.segments` and the slice of the
     orthotropic plate of :mod:`cochlea.extensions.plate_strip` under it (ACM elements, ``ny_bm``
@@ -249,7 +249,7 @@ def segments(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None 
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> mesh = Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)     # small and fast
-    >>> f = segments(BoxModel(bm_mass=0.2, stiffness_mass=0.644), 1e3, 1.0, mesh)
+    >>> f = faces(BoxModel(bm_mass=0.2, stiffness_mass=0.644), 1e3, 1.0, mesh)
     >>> f.dense().shape, f.n_unknowns, f.odd.tolist()   # 8 pressures, 5 plate DOFs a face
     ((512, 26, 26), 13, [10])
     """
@@ -363,7 +363,7 @@ def faces_of(seg: Segments) -> Faces:
 
 def _faces(faces) -> Faces:
     return check_instance("faces", faces, Faces,
-                          "the Faces of cochlea.coupled_plate.segments or faces_of")
+                          "the Faces of cochlea.coupled_plate.faces or faces_of")
 
 
 @dataclass(frozen=True)
@@ -386,7 +386,7 @@ class Response:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
+    >>> res = solve(faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
     >>> res.u.shape, res.pressure.shape, res.w.shape
     ((513, 13), (513, 8), (512, 10))
     >>> f_l, f_r = res.face_flux()
@@ -438,8 +438,8 @@ def solve(faces: Faces) -> Response:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> faces = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
-    >>> res = solve(faces)
+    >>> joined = faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
+    >>> res = solve(joined)
     >>> p_in, p_loss = power_balance(res)
     >>> bool(abs(p_loss / p_in - 1) < 1e-8)
     True
@@ -493,7 +493,7 @@ def power_balance(res: Response) -> tuple[float, float]:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
+    >>> res = solve(faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
     >>> p_in, p_loss = power_balance(res)
     >>> bool(p_in > 0 and abs(p_loss / p_in - 1) < 1e-10)
     True

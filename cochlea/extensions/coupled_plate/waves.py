@@ -31,7 +31,7 @@ from ...model.mesh import Mesh
 from ...model.parameters import BoxModel
 from ...solvers.decomposition import Decomposition
 from ...solvers.wfe import AliasingWarning, _eig, _forward_lambda, _forward_waves, _track
-from .fe import Faces, Response, _faces, segments
+from .fe import Faces, Response, _faces, faces
 from .section import _section_inputs
 
 __all__ = ["wfe_wavenumbers", "FaceWaves", "analyse", "decompose"]
@@ -42,7 +42,7 @@ def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
                     mesh: Mesh | None = None, length: float | None = None) -> np.ndarray:
     """Forward WFE wavenumbers of one segment with the joined plate's unknowns on its faces.
 
-    The segment of :func:`cochlea.extensions.coupled_plate.fe.segments` at ``x`` (length
+    The segment of :func:`cochlea.extensions.coupled_plate.fe.faces` at ``x`` (length
     ``Delta``, the model's section there, taken as uniform), its face unknowns the pressures
     *and* the plate edge's ``w, dw/dx, dw/dy``, its waves those of :func:`analyse` (the
     pencil of ``_pairs``); ``k = i log(lambda) / Delta``, ``|lambda| < 1``, least attenuated
@@ -63,7 +63,7 @@ def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
     _, x, e, mesh = _section_inputs(model, frequency, x, ratio, mesh)
     delta = (model.bm_width / (2 * mesh.ny_bm) if length is None
              else check_real("length", length, 0.0, open_low=True))
-    k = _pairs(segments(model, frequency, e, mesh, centres=[x], length=delta))[0][0]
+    k = _pairs(faces(model, frequency, e, mesh, centres=[x], length=delta))[0][0]
     return k[np.argsort(-k.imag, kind="stable")]
 
 
@@ -100,7 +100,7 @@ class FaceWaves:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> waves = analyse(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)),
+    >>> waves = analyse(faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)),
     ...                 every=16)
     >>> waves.index[:3].tolist(), waves.k.shape
     ([0, 16, 32], (32, 13))
@@ -255,8 +255,8 @@ def analyse(faces: Faces, *, track: bool = True, every: int = 1) -> FaceWaves:
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> faces = segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
-    >>> waves = analyse(faces)
+    >>> joined = faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1))
+    >>> waves = analyse(joined)
     >>> waves.k.shape, bool(np.all(waves.k.imag <= 0))
     ((512, 13), True)
     """
@@ -300,7 +300,7 @@ def decompose(res: Response, waves: FaceWaves | None = None) -> Decomposition:
     >>> from cochlea import BoxModel, Mesh
     >>> from cochlea.extensions.coupled_plate import solve
     >>> model = BoxModel(bm_mass=0.2, stiffness_mass=0.644)     # the FE figures' reading
-    >>> res = solve(segments(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
+    >>> res = solve(faces(model, 1e3, 1.0, Mesh(nx=512, ny_bm=2, ny_rest=1, nz=1)))
     >>> bool(decompose(res).residual() < 1e-8)
     True
     """
