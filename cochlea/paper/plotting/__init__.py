@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle
 from matplotlib.ticker import NullFormatter
 
-from ..base.validation import check_array, check_instance, check_real
-from ..model.parameters import BoxModel
+from ...base.validation import check_array, check_instance, check_real
+from ...model.parameters import BoxModel
 
 __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
            "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
@@ -632,7 +632,7 @@ def convergence(studies) -> Figure:
     >>> len(fig.axes), len(fig.axes[0].lines)                   # three quantities + slope 2
     (1, 4)
     """
-    from ..studies.convergence import Convergence
+    from ...studies.convergence import Convergence
 
     _instances("studies", studies, Convergence, "a cochlea.convergence.Convergence")
     fig = Figure(figsize=(4.2 * len(studies), 3.8), layout="constrained")
@@ -677,7 +677,7 @@ def slow_wave_sections(waves, labels, nyquist: float | None = None,
     >>> len(fig.axes), len(fig.axes[0].lines)
     (2, 2)
     """
-    from ..solvers.wfe import Waves
+    from ...solvers.wfe import Waves
 
     _instances("waves", waves, Waves, "the Waves of cochlea.wfe.analyse")
     labels = _labels("labels", labels, len(waves))
@@ -718,7 +718,7 @@ def section_growth(growths, labels) -> Figure:
     >>> len(fig.axes[0].lines), fig.axes[0].get_legend().get_texts()[0].get_text()
     (2, 'duct modes: $n^{1.76}$')
     """
-    from .quantities import CostGrowth
+    from ..quantities import CostGrowth
 
     _instances("growths", growths, CostGrowth, "a cochlea.quantities.CostGrowth")
     labels = _labels("labels", labels, len(growths))
@@ -1328,7 +1328,7 @@ def propagation_counts(*propagations) -> Figure:
     >>> len(propagation_counts(p).axes)
     2
     """
-    from .predictions import Propagation
+    from ..predictions import Propagation
 
     if not propagations:
         raise TypeError("propagation_counts needs at least one Propagation")
