@@ -1,0 +1,55 @@
+"""One function per figure of the paper (and Table 1), shared by the book and the CLI.
+
+Each function draws into a new :class:`matplotlib.figure.Figure` and returns it; the data
+come in as arguments (computed by the other modules), so nothing here computes physics.
+Positions are drawn in mm, wavenumbers in 1/mm, velocities in dB re 1 (per unit stapes
+velocity) and phases in cycles. Colours: the Okabe-Ito palette (colour-blind safe).
+
+The functions live in one module per chapter of the book, each here under its name
+(``cochlea.plotting.fig7_decomposition`` is
+:func:`cochlea.paper.plotting.decomposition.fig7_decomposition`)::
+
+    style          what the figures share: colours, units, dB, the arguments' checks
+    box_model      Table 1, Fig. 1
+    wavenumbers    Fig. 2 (Sec. II)
+    full_fe        Fig. 3, the readings' responses, the place map (Sec. III a)
+    wfe            Figs. 4-6 (Sec. III b)
+    decomposition  Fig. 7, the backward slow wave (Sec. IV)
+    chambers       both chambers
+    frequency      tuning curves, the best-frequency map, the click
+    beyond         the active BM, the plate strip, the coupled plate, the joined BM
+    refinement     the convergence chapter: results under mesh refinement
+    performance    wall times, a sweep's scaling
+"""
+
+from .beyond import (
+    active_responses,
+    active_wavenumbers,
+    coupled_waves,
+    growth_rates,
+    joined_response,
+    propagation_counts,
+    strip_dispersion,
+)
+from .box_model import fig1_box_model, table1_markdown, table1_rows
+from .chambers import chamber_pressures, chamber_response, chamber_wavenumbers, round_window_effect
+from .decomposition import backward_waves, fig7_decomposition
+from .frequency import best_frequency_map, click_image, click_waveforms, tuning_along, tuning_curves
+from .full_fe import fig3_response, place_map, readings_response
+from .performance import cost_growth, section_growth, sweep_scaling
+from .refinement import CONVERGENCE_LABELS as CONVERGENCE_LABELS
+from .refinement import convergence, slow_wave_sections
+from .style import MM as MM
+from .style import PALETTE
+from .wavenumbers import fig2_wavenumbers
+from .wfe import fig4_segment, fig5_waves, fig6_pressures
+
+__all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_wavenumbers",
+           "fig3_response", "fig4_segment", "fig5_waves", "fig6_pressures",
+           "fig7_decomposition", "backward_waves", "readings_response", "cost_growth",
+           "section_growth", "convergence", "slow_wave_sections",
+           "place_map", "tuning_curves", "best_frequency_map", "tuning_along",
+           "click_waveforms", "click_image", "chamber_wavenumbers", "chamber_response",
+           "chamber_pressures", "round_window_effect", "active_wavenumbers",
+           "active_responses", "growth_rates", "strip_dispersion", "coupled_waves",
+           "joined_response", "propagation_counts", "sweep_scaling"]
