@@ -154,8 +154,8 @@ def coupled_waves(x, wave_sets, labels) -> Figure:
     """Re k (1/mm, log axis) of the propagating waves against x (mm), one colour per case.
 
     ``x`` in m; ``wave_sets``: one ``(len(x), n)`` complex array (rad/m) per case, NaN where
-    no wave propagates (:func:`cochlea.extensions.coupled_plate.propagating_waves`); ``labels``: one
-    each.
+    no wave propagates (:func:`cochlea.extensions.coupled_plate.section.propagating_waves`);
+    ``labels``: one each.
 
     Examples
     --------
