@@ -25,7 +25,7 @@ solves by ``N / cores`` -- the model with the cores the workers had. :attr:`Scal
 records the load average.
 
 :func:`serial_overhead` measures the serial sweep against the sum of its ``fe.solve`` calls.
-Nothing here prints or draws: :func:`cochlea.paper.plotting.sweep_scaling` draws a
+Nothing here prints or draws: :func:`cochlea.paper.plotting.performance.sweep_scaling` draws a
 :class:`Scaling`.
 """
 

@@ -21,7 +21,7 @@ __all__ = ["PALETTE", "MM"]
 #: purple, yellow.
 PALETTE = ["#000000", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#0072B2", "#CC79A7",
            "#F0E442"]
-#: One millimetre in metres: positions are drawn in mm (``x / MM``).
+#: One millimetre in metres, the unit positions are drawn in (``x / MM``).
 MM = 1e-3
 
 
