@@ -4,6 +4,7 @@ chapters' check cells and the report."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import re
 from pathlib import Path
@@ -49,6 +50,20 @@ def test_chapters_check_only_registered_claims():
             for key in re.findall(KEY, call):
                 assert key in claims.CLAIMS, f"{chapter}.md checks unknown claim {key!r}"
 
+
+
+def test_the_registry_lists_the_claims_section_by_section():
+    """The report keeps the registry's order: the claim modules' as cochlea.paper.claims
+    imports them (Secs. II, III a, III b and IV, V), and so the chapters'."""
+    def runs(names):
+        return [name for name, _ in itertools.groupby(names)]
+
+    found = list(claims.CLAIMS.values())
+    assert runs(c.compute.__module__ for c in found) == [
+        f"cochlea.paper.{m}" for m in ("claims_analytic", "claims_fe", "claims_waves",
+                                       "claims_outlook")]
+    assert runs(c.chapter for c in found) == ["wavenumbers", "full_fe", "wfe", "decomposition",
+                                              "beyond"]
 
 # ---- the interval policy -------------------------------------------------------------
 @pytest.mark.parametrize("wording, number, expected", [

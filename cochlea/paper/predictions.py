@@ -52,7 +52,8 @@ __all__ = ["IDENTIFIED", "ActiveChange", "active_change", "Propagation", "propag
 
 #: The two waves of Eq. (9) count as identified (a slow wave and the evanescent fluid mode)
 #: where the passive wave 2 is within 10% of the rigid-BM fluid mode ``-i / sqrt(b)``: the
-#: "good agreement" criterion of :data:`cochlea.paper.claims.CRITERIA` (a test checks they agree).
+#: "good agreement" criterion of :data:`cochlea.paper.sentences.CRITERIA` (a test checks they
+#: agree).
 IDENTIFIED = 0.10
 
 

@@ -192,7 +192,7 @@ class ReadingsMatrix:
     ----------
     rows : tuple of (label, unit, sentence)
         What each row is, its unit, and the key of the paper's sentence in
-        :data:`cochlea.paper.claims.SENTENCES` (``None`` if the paper states no value).
+        :data:`cochlea.paper.sentences.SENTENCES` (``None`` if the paper states no value).
     readings : tuple of Reading
     values : ndarray (n_rows, n_readings)
         ``nan`` where a quantity does not exist under a reading (e.g. the WKB never within
@@ -231,7 +231,7 @@ class ReadingsMatrix:
     def cells(self, sentences: dict | None = None) -> tuple[list[str], list[list[str]]]:
         """``(head, rows)`` of the table: one row per quantity, one column per reading.
 
-        ``sentences``: :data:`cochlea.paper.claims.SENTENCES` (anything with ``stated`` and
+        ``sentences``: :data:`cochlea.paper.sentences.SENTENCES` (anything with ``stated`` and
         ``accept`` per key); with it, a column gives the paper's value as stated, entries
         inside their row's interval are marked ``**...**``, and a last column names the
         readings inside it, or the closest reading and how far outside it lies.

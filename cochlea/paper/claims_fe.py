@@ -1,0 +1,70 @@
+"""The claims on the full FE model of Sec. III a: the grid's added mass against Sec. II's
+(Eq. 8) and the exact 3D value, the place of the response peak, and the response on half the
+longitudinal elements (256 segments instead of 512).
+
+Each compute function ``f(study, reading) -> float`` returns its value in the unit of the
+sentence it quotes (:data:`cochlea.paper.sentences.SENTENCES`: millimetres, dB, ratios, as
+the paper states them); the :func:`~cochlea.paper.claim_registry.claim` decorator enters its
+claims in the registry, and :func:`cochlea.paper.claims.check` judges them.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+from ..discretisation.segments import PlateWarning
+from ..model.mesh import Mesh
+from . import quantities as q
+from .claim_registry import claim
+
+__all__: list[str] = []
+
+
+@claim(sentence="fe_added_mass", chapter="full_fe",
+       meaning="the grid's added mass over Sec. II's (Eq. 8)",
+       expect={"fe_added_mass_eq8": "not reproduced"})
+def _fe_added_vs_eq8(study, reading):
+    return q.added_mass_grid(study, reading.chambers) / q.added_mass_eq8(reading.chambers)
+
+
+@claim(sentence="fe_added_mass", chapter="full_fe",
+       meaning="the grid's added mass over the exact 3D potential-flow value (the analytic model "
+               "taken as exact, not Eq. 8)",
+       expect={"fe_added_mass_exact": "reproduced"})
+def _fe_added_vs_exact(study, reading):
+    return q.added_mass_grid(study, reading.chambers) / q.added_mass_exact_3d(reading.chambers)
+
+
+@claim(sentence="peak_22", chapter="full_fe",
+       meaning="the place of the FE response peak",
+       expect={"peak": "not reproduced",
+               "peak@figures": "not reproduced",
+               "peak@1ch-added": "not reproduced"})
+def _peak(study, reading):
+    return q.peak_place(study, reading)
+
+
+def _on_half_mesh(study, reading, quantity):
+    m = study.mesh
+    half = Mesh(nx=m.nx // 2, ny_bm=m.ny_bm, ny_rest=m.ny_rest, nz=m.nz)
+    with warnings.catch_warnings():
+        # On 256 segments the BM slices are longer than the plate elements are wide, and the
+        # non-conforming ACM slice has a spurious mode 2% below its radial one (PlateWarning).
+        # The stiffness is calibrated on the radial mode, so the FE response does not depend
+        # on it (segments.radial_eigenvalue); the full FE chapter explains this in prose.
+        warnings.simplefilter("ignore", PlateWarning)
+        return quantity(study, reading, half)
+
+
+@claim(sentence="nx256_place", chapter="full_fe",
+       meaning="|peak place on 256 segments − on 512|",
+       expect={"nx256_place": "reproduced", "nx256_place@figures": "reading"})
+def _nx256_place(study, reading):
+    return abs(q.peak_place(study, reading) - _on_half_mesh(study, reading, q.peak_place))
+
+
+@claim(sentence="nx256_level", chapter="full_fe",
+       meaning="|peak level on 256 segments − on 512|",
+       expect={"nx256_level": "reproduced", "nx256_level@figures": "reading"})
+def _nx256_level(study, reading):
+    return abs(q.peak_level(study, reading) - _on_half_mesh(study, reading, q.peak_level))
