@@ -1,4 +1,5 @@
-"""Tests of cochlea.studies.sweeps: bisection, peak places and mesh studies, and their input checks.
+"""Tests of cochlea.studies.sweeps and thresholds: bisection, peak places and mesh studies, and
+their input checks.
 
 (The FE peak's place map is tested in test_fe::test_peak_place_follows_the_exponential_map.)
 """
@@ -7,11 +8,11 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import BoxModel, Mesh, fe, partition, sweeps
+from cochlea import BoxModel, Mesh, fe, partition, sweeps, thresholds
 
 
 def test_bisect_finds_a_jump():
-    b = sweeps.bisect(lambda x: -1.0 if x < 0.37 else 1.0, 0.0, 1.0, 1e-9)
+    b = thresholds.bisect(lambda x: -1.0 if x < 0.37 else 1.0, 0.0, 1.0, 1e-9)
     assert b.low <= 0.37 <= b.high and b.high - b.low <= 1e-9   # the tolerance asked
 
 
@@ -23,31 +24,32 @@ def test_peak_places_and_mesh_study_agree_with_fe(small_result):
 
 
 @pytest.mark.parametrize("call, error, pattern", [
-    (lambda: sweeps.bisect("g", 0.0, 1.0, 1e-3), TypeError, r"g must be a callable"),
-    (lambda: sweeps.bisect(abs, 1.0, 0.0, 1e-3), ValueError, r"the bracket must have low < high"),
-    (lambda: sweeps.bisect(abs, 0.0, 1.0, 0.0), ValueError, r"tol must be > 0"),
-    (lambda: sweeps.bisect(abs, 0.0, np.inf, 1e-3), ValueError, r"high must be a finite real"),
-    (lambda: sweeps.bisect(abs, True, 1.0, 1e-3), ValueError, r"low must be a finite real"),
-    (lambda: sweeps.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-3, max_iter=0), ValueError,
+    (lambda: thresholds.bisect("g", 0.0, 1.0, 1e-3), TypeError, r"g must be a callable"),
+    (lambda: thresholds.bisect(abs, 1.0, 0.0, 1e-3), ValueError,
+     r"the bracket must have low < high"),
+    (lambda: thresholds.bisect(abs, 0.0, 1.0, 0.0), ValueError, r"tol must be > 0"),
+    (lambda: thresholds.bisect(abs, 0.0, np.inf, 1e-3), ValueError, r"high must be a finite real"),
+    (lambda: thresholds.bisect(abs, True, 1.0, 1e-3), ValueError, r"low must be a finite real"),
+    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-3, max_iter=0), ValueError,
      r"max_iter must be an integer >= 1, got 0"),
-    (lambda: sweeps.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-9, max_iter=3), RuntimeError,
+    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-9, max_iter=3), RuntimeError,
      r"still wider than tol=1e-09 after max_iter=3 halvings"),
-    (lambda: sweeps.bisect(lambda x: x + 1, 0.0, 1.0, 1e-3), ValueError,
+    (lambda: thresholds.bisect(lambda x: x + 1, 0.0, 1.0, 1e-3), ValueError,
      r"no sign change on \[0\.0, 1\.0\]"),
-    (lambda: sweeps.apical_gap(PAPER, 1000.0, method="fem"), ValueError,
+    (lambda: thresholds.apical_gap(PAPER, 1000.0, method="fem"), ValueError,
      r"method must be 'wfe' or 'analytic', got 'fem'"),
-    (lambda: sweeps.apical_gap(None, 1000.0, method="analytic"), TypeError,
+    (lambda: thresholds.apical_gap(None, 1000.0, method="analytic"), TypeError,
      r"model must be a BoxModel, got NoneType"),
-    (lambda: sweeps.apical_gap(PAPER, "1e3", method="analytic"), TypeError,
+    (lambda: thresholds.apical_gap(PAPER, "1e3", method="analytic"), TypeError,
      r"frequency must be a real number in Hz"),
-    (lambda: sweeps.damping_threshold(PAPER, bracket=(0.3, 0.05)), ValueError,
+    (lambda: thresholds.damping_threshold(PAPER, bracket=(0.3, 0.05)), ValueError,
      r"bracket must have low < high, got \(0\.3, 0\.05\)"),
-    (lambda: sweeps.damping_threshold(PAPER, bracket=0.1), TypeError,
+    (lambda: thresholds.damping_threshold(PAPER, bracket=0.1), TypeError,
      r"bracket must be a pair \(low, high\) of damping ratios"),
-    (lambda: sweeps.damping_threshold(PAPER, bracket=(-0.1, 0.3)), ValueError,
+    (lambda: thresholds.damping_threshold(PAPER, bracket=(-0.1, 0.3)), ValueError,
      r"bracket\[0\] must be >= 0\.0, got -0\.1"),
-    (lambda: sweeps.damping_threshold(PAPER, tol=-1.0), ValueError, r"tol must be > 0\.0"),
-    (lambda: sweeps.damping_threshold(PAPER, method="x"), ValueError,
+    (lambda: thresholds.damping_threshold(PAPER, tol=-1.0), ValueError, r"tol must be > 0\.0"),
+    (lambda: thresholds.damping_threshold(PAPER, method="x"), ValueError,
      r"method must be 'wfe' or 'analytic'"),
     (lambda: sweeps.peak_places(PAPER, [], SMALL), ValueError,
      r"frequencies must hold at least one frequency"),
@@ -342,13 +344,13 @@ def test_the_secant_jacobian_finds_the_root_of_differences_in_fewer_evaluations(
     fd = least_squares(fun, [0.5, 0.3], bounds=([0, 1e-3], [1, 2]), xtol=1e-12, ftol=1e-15,
                        gtol=1e-15)
     fun, calls_secant = counted()
-    secant = least_squares(fun, [0.5, 0.3], jac=sweeps._Secant(fun, 2.0),
+    secant = least_squares(fun, [0.5, 0.3], jac=thresholds._Secant(fun, 2.0),
                            bounds=([0, 1e-3], [1, 2]), xtol=1e-12, ftol=1e-15, gtol=1e-15)
     assert np.allclose(fd.x, root, atol=1e-12) and np.allclose(secant.x, root, atol=1e-12)
     assert len(calls_secant) < len(calls_fd)
     fun, calls = counted()
-    sweeps._Secant(fun, 2.0)(np.array([0.5, 2.0]))          # at the bound: a backward step
+    thresholds._Secant(fun, 2.0)(np.array([0.5, 2.0]))          # at the bound: a backward step
     assert calls[-1][1] < 2.0 and calls[-2][0] > 0.5
-    again = sweeps._Secant(fun, 2.0)
+    again = thresholds._Secant(fun, 2.0)
     first = again(np.array([0.5, 0.3]))
     assert np.array_equal(again(np.array([0.5, 0.3])), first)    # the same point: unchanged

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from cochlea import Mesh, Study, sweeps
+from cochlea import Mesh, Study, thresholds
 from cochlea.paper.readings import FIGURES, LITERAL, Reading
 
 
@@ -46,7 +46,7 @@ def test_refined_cross_section_by_continuation(study):
 
 def test_fine_faces_find_the_point_from_their_least_attenuated_waves(study, monkeypatch):
     """On faces of more than fe.MODES_FROM nodes each evaluation takes only the
-    sweeps.SEGMENT_WAVES least attenuated waves (Arnoldi in duct modes); the point is the one
+    thresholds.SEGMENT_WAVES least attenuated waves (Arnoldi in duct modes); the point is the one
     the segment's dense eigen-solution gives (16 x 8; observed difference 4e-16)."""
     from cochlea import fe
 
@@ -55,14 +55,14 @@ def test_fine_faces_find_the_point_from_their_least_attenuated_waves(study, monk
     start = study.exceptional_point(FIGURES)
     guess = (start.x, start.damping_ratio, start.k * (1 + 1e-3), start.k * (1 - 1e-3))
     model = study.model(FIGURES)
-    arnoldi = sweeps.exceptional_point(model, 1000.0, fine, guess)
+    arnoldi = thresholds.exceptional_point(model, 1000.0, fine, guess)
     monkeypatch.setattr(fe, "MODES_FROM", fine.n_face)        # every wave, dense
-    dense = sweeps.exceptional_point(model, 1000.0, fine, guess)
+    dense = thresholds.exceptional_point(model, 1000.0, fine, guess)
     assert arnoldi.damping_ratio == pytest.approx(dense.damping_ratio, abs=1e-8)
     assert arnoldi.x == pytest.approx(dense.x, abs=1e-9)
 
 
 def test_no_double_eigenvalue_from_a_bad_guess(study):
     with pytest.raises(RuntimeError, match="no double eigenvalue"):
-        sweeps.exceptional_point(study.model(FIGURES), 1000.0, Mesh(),
-                                 guess=(1e-3, 0.1, 30e3 - 1j, -5e3j))
+        thresholds.exceptional_point(study.model(FIGURES), 1000.0, Mesh(),
+                                     guess=(1e-3, 0.1, 30e3 - 1j, -5e3j))

@@ -466,7 +466,8 @@ def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
     plate alone (damping, stiffness, mass, partition, chambers, density) gets the same, and
     only its plate is condensed again. That is what a search over damping and place needs on
     a refined cross-section, where the fluid part (``(2 n_face)^2`` entries) costs as much
-    as the rest of one segment's wave analysis (:func:`cochlea.studies.sweeps.exceptional_point`).
+    as the rest of one segment's wave analysis
+    (:func:`cochlea.studies.thresholds.exceptional_point`).
 
     Parameters
     ----------

@@ -47,7 +47,7 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..model.partition import UnstableWarning, Zweig
 from ..solvers import decomposition, dispersion, fe, wfe, wkb
-from ..studies import sweeps
+from ..studies import thresholds
 from . import predictions
 from .readings import FIG2, FIGURES, KINDS, LITERAL, Reading
 
@@ -192,7 +192,7 @@ class Study:
         kind, reading = self.case(case, kind)
         key = ("zeta", kind, reading, method, mesh or self.mesh, bracket)
         if method == "analytic":
-            return self._get(key, lambda: sweeps.damping_threshold(
+            return self._get(key, lambda: thresholds.damping_threshold(
                 self.model((kind, reading)), self.frequency, None, "analytic",
                 bracket=(0.05, 0.3), tol=2e-3).value)
         if method != "wfe":
@@ -205,16 +205,17 @@ class Study:
             return float(k[0].imag - k[1].imag)
 
         low, high = (0.1, 0.3) if bracket is None else bracket
-        return self._get(key, lambda: sweeps.bisect(gap, low, high, 2e-3).value)
+        return self._get(key, lambda: thresholds.bisect(gap, low, high, 2e-3).value)
 
     def exceptional_point(self, case="fe_reading", mesh: Mesh | None = None,
-                          start=None) -> sweeps.ExceptionalPoint:
+                          start=None) -> thresholds.ExceptionalPoint:
         """Where the case's slow wave and wave 2 merge
-        (:func:`cochlea.studies.sweeps.exceptional_point`).
+        (:func:`cochlea.studies.thresholds.exceptional_point`).
 
         Started from this study's tracked WFE waves on its own mesh (where waves 1 and 2 come
-        closest), or from ``start``, another :class:`~cochlea.studies.sweeps.ExceptionalPoint` (for
-        a refined mesh: continuation from the paper grid's point).
+        closest), or from ``start``, another
+        :class:`~cochlea.studies.thresholds.ExceptionalPoint` (for a refined mesh: continuation
+        from the paper grid's point).
         """
         kind, reading = self.case(case)
         key = ("ep", kind, reading, mesh or self.mesh, start)
@@ -227,7 +228,7 @@ class Study:
                      complex(w.k[n, 0]), complex(w.k[n, 1]))
         else:
             guess = start.guess()
-        return self._get(key, lambda: sweeps.exceptional_point(
+        return self._get(key, lambda: thresholds.exceptional_point(
             self.model((kind, reading)), self.frequency, mesh or self.mesh, guess))
 
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:

@@ -1,7 +1,7 @@
-"""Studies over many solutions: sweeps (any executor), tuning, the click, convergence, parallel
-scaling.
+"""Studies over many solutions: sweeps (any executor), the damping threshold's searches,
+tuning, the click, convergence, parallel scaling.
 """
 
-from . import click_response, convergence, parallel_scaling, sweeps, tuning
+from . import click_response, convergence, parallel_scaling, sweeps, thresholds, tuning
 
-__all__ = ["click_response", "convergence", "parallel_scaling", "sweeps", "tuning"]
+__all__ = ["click_response", "convergence", "parallel_scaling", "sweeps", "thresholds", "tuning"]

@@ -2,7 +2,7 @@
 
 Three numbers of the book's FE reading (:mod:`cochlea.paper.readings`) carry verdicts: the FE
 response's peak place and level (:func:`cochlea.solvers.fe.peak`) and the damping threshold (the
-double eigenvalue of :func:`cochlea.studies.sweeps.exceptional_point`); the cross-section adds a
+double eigenvalue of :func:`cochlea.studies.thresholds.exceptional_point`); the cross-section adds a
 fourth, the grid's long-wave added mass (:func:`cochlea.discretisation.segments.added_mass`), whose
 exact limit is known (:func:`cochlea.solvers.dispersion.added_mass_exact`). :func:`across_sections`
 computes them on cross-sections each twice as fine as the one before in y and z, at a fixed
@@ -43,7 +43,7 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..solvers import fe
 from ..solvers.dispersion import added_mass_exact
-from . import sweeps
+from . import thresholds
 
 __all__ = ["Convergence", "across_sections", "along_x", "observed_orders", "richardson",
            "ORDER"]
@@ -68,7 +68,8 @@ class Convergence:
         Its level, dB re 1 m/s per m/s of stapes velocity.
     damping_threshold : ndarray (n,)
         Damping ratio of the double eigenvalue of the slow wave and wave 2
-        (:func:`cochlea.studies.sweeps.exceptional_point`, each mesh continued from the one before).
+        (:func:`cochlea.studies.thresholds.exceptional_point`, each mesh continued from the one
+        before).
     added_mass : ndarray (n,)
         The grid's long-wave added mass, kg/m² (it does not depend on ``nx``).
     added_mass_exact : float
@@ -147,7 +148,7 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
     for mesh in meshes:
         res = fe.solve(model, frequency, mesh)
         peaks.append(fe.peak(res.x, res.v_bm))
-        ep = sweeps.exceptional_point(model, frequency, mesh, start)
+        ep = thresholds.exceptional_point(model, frequency, mesh, start)
         zeta.append(ep.damping_ratio)
         start = ep.guess()
     values = {"peak_place": np.array([p[0] for p in peaks]),
