@@ -6,6 +6,7 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from cochlea import BoxModel, Mesh, blas, blas_threads, fe, wfe
+from cochlea.solvers import wfe_eigen
 
 COARSE = Mesh(nx=64, ny_bm=2, ny_rest=2, nz=2)
 pytestmark = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning",
@@ -21,7 +22,7 @@ def _inside() -> int:
 def spy(monkeypatch):
     """The BLAS threads seen inside fe's block elimination and the WFE's eigensolver."""
     seen = []
-    for module, name in ((fe, "_solve_blocks"), (wfe, "_eig")):
+    for module, name in ((fe, "_solve_blocks"), (wfe_eigen, "_eig")):
         original = getattr(module, name)
 
         def wrapped(*args, _original=original, **kwargs):

@@ -5,6 +5,7 @@ import pytest
 from models import FE_READING
 
 from cochlea import Mesh, convergence, plotting, segments, wfe
+from cochlea.solvers import wfe_eigen
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +115,7 @@ def test_arnoldi_that_does_not_converge_says_so(monkeypatch):
     mesh = Mesh()
     seg = segments.segment_stiffness(FE_READING, 1000.0, mesh,
                                      centres=mesh.x_centres(FE_READING)[:2])
-    monkeypatch.setattr(wfe, "_ARNOLDI_RESTARTS", 1)        # the paper grid needs about five
+    monkeypatch.setattr(wfe_eigen, "_ARNOLDI_RESTARTS", 1)        # the paper grid needs about five
     with pytest.raises(RuntimeError, match=r"the Arnoldi iteration for the waves nearest "
                                            r"near=\(20000-10000j\) rad/m did not converge in "
                                            r"1 restarts at segment 0"):

@@ -10,6 +10,7 @@ from scipy.optimize import linear_sum_assignment
 
 from cochlea import BoxModel, fe, section, segments, semi_analytic, wfe
 from cochlea.model.mesh import Mesh
+from cochlea.solvers import wfe_eigen
 
 # Meshes coarser than the paper's (nx < 512) on purpose, for cheap or convergence checks:
 # there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
@@ -366,7 +367,7 @@ def _continuation_against_dense(seg):
     fast = wfe.analyse(seg, method="continuation")
     dense = wfe.analyse(seg, method="dense")
     overlap = np.abs(np.einsum("nkj,nkj->nj", fast.phi.conj(), dense.phi))
-    return fast, _rel_cols(fast.k, dense.k), overlap, wfe._all_by_continuation(seg)[4]
+    return fast, _rel_cols(fast.k, dense.k), overlap, wfe_eigen._all_by_continuation(seg)[4]
 
 
 def test_continuation_is_the_dense_path_on_the_paper_grid(paper_waves):
@@ -422,15 +423,15 @@ def test_continuation_falls_back_to_zgeev_where_the_pairs_fail():
     stiffness) still gets its complete set, from zgeev when the iteration does not give it:
     forced here by starting every pair from one eigen-pair."""
     seg = segments.segment_stiffness(FE_READING, 1000.0, SMALL)
-    ds, d, lr, e, et = wfe._duct_pencil(seg)
+    ds, d, lr, e, et = wfe_eigen._duct_pencil(seg)
     nb = len(e)
     eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
-    g, c = wfe._bm_parts(seg, 10)
-    nu, x = wfe._dense_duct(d, lr, e, et, g, c)
+    g, c = wfe_eigen._bm_parts(seg, 10)
+    nu, x = wfe_eigen._dense_duct(d, lr, e, et, g, c)
     start_x = np.broadcast_to(x[:, 0], (1, len(nu), len(nu))).copy()
-    _, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], start_x)
+    _, _, accepted = wfe_eigen._continue_pairs(d, lr, e, eo, g[None], c[None], start_x)
     assert not accepted[0]                       # every pair on one eigen-pair: refused
-    found, _, accepted = wfe._continue_pairs(d, lr, e, eo, g[None], c[None], x.T[None])
+    found, _, accepted = wfe_eigen._continue_pairs(d, lr, e, eo, g[None], c[None], x.T[None])
     assert accepted[0]                           # the pencil's own pairs: accepted
     np.testing.assert_allclose(found[0], nu, rtol=1e-9)
 

@@ -81,7 +81,8 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..solvers.decomposition import Decomposition
 from ..solvers.fe import _plate_loss
-from ..solvers.wfe import AliasingWarning, _forward_lambda, _forward_waves, _track
+from ..solvers.wfe import AliasingWarning
+from ..solvers.wfe_eigen import _forward_lambda, _forward_waves, _track
 
 __all__ = ["TwoChamberModel", "TwoChamberSegments", "TwoChamberResult", "TwoChamberWaves",
            "two_chamber_segments", "solve", "analyse", "decompose", "plane_wavenumber",

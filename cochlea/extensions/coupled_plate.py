@@ -74,7 +74,8 @@ from ..model.parameters import BoxModel
 from ..model.partition import plate_stiffness
 from ..solvers.decomposition import Decomposition
 from ..solvers.fe import _plate_loss, block_tridiagonal_solve
-from ..solvers.wfe import AliasingWarning, _eig, _forward_lambda, _forward_waves, _track
+from ..solvers.wfe import AliasingWarning
+from ..solvers.wfe_eigen import _eig, _forward_lambda, _forward_waves, _track
 from .plate_strip import _slice, closed_form
 
 __all__ = ["beam_matrices", "wavenumbers", "wfe_wavenumbers", "propagating",

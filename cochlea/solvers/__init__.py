@@ -2,7 +2,7 @@
 WKB, the analytic dispersion relation, the 1D model and SAFE.
 """
 
-from . import decomposition, dispersion, duct_modes, fe, onedim, semi_analytic, wfe, wkb
+from . import decomposition, dispersion, duct_modes, fe, onedim, semi_analytic, wfe, wfe_eigen, wkb
 
 __all__ = ["decomposition", "dispersion", "duct_modes", "fe", "onedim", "semi_analytic", "wfe",
-           "wkb"]
+           "wfe_eigen", "wkb"]
