@@ -20,7 +20,7 @@ from ...base.validation import check_frequency, check_instance, check_positions
 from ...discretisation.section import cross_section
 from ...discretisation.segments import added_mass
 from ...model.mesh import Mesh
-from ...solvers.wfe import _forward_lambda
+from ...solvers.wfe_eigen import _forward_lambda
 from .model import TwoChamberModel, mirrored
 
 __all__ = ["plane_wavenumber", "rigid_duct_wavenumbers", "long_wave_wavenumbers",

@@ -23,7 +23,8 @@ from ...base.validation import _check_shapes, _freeze, _seal, check_array, check
 from ...discretisation.section import cross_section
 from ...model.mesh import Mesh
 from ...solvers.decomposition import Decomposition
-from ...solvers.wfe import AliasingWarning, _forward_waves, _track
+from ...solvers.wfe import AliasingWarning
+from ...solvers.wfe_eigen import _forward_waves, _track
 from .fe import TwoChamberResult
 from .model import TwoChamberModel, TwoChamberSegments, _resolve, _splits
 

@@ -30,7 +30,8 @@ from ...base.validation import (
 from ...model.mesh import Mesh
 from ...model.parameters import BoxModel
 from ...solvers.decomposition import Decomposition
-from ...solvers.wfe import AliasingWarning, _eig, _forward_lambda, _forward_waves, _track
+from ...solvers.wfe import AliasingWarning
+from ...solvers.wfe_eigen import _eig, _forward_lambda, _forward_waves, _track
 from .fe import Faces, Response, _faces, faces
 from .section import _section_inputs
 
@@ -166,8 +167,8 @@ def _pairs(faces: Faces, index=slice(None)):
     """Untracked forward waves of every segment: ``k, lam, phi, phi_b, qf, qb, norm``.
 
     Without odd unknowns (the locally reacting segments) this is
-    :func:`cochlea.solvers.wfe._forward_waves`, Zhong's half-size problem. With them (``P`` the
-    mirror, ``-1`` on the odd unknowns), ``D_RR = P D_LL P`` and ``D_RL = P D_LR P``, the
+    :func:`cochlea.solvers.wfe_eigen._forward_waves`, Zhong's half-size problem. With them (``P``
+    the mirror, ``-1`` on the odd unknowns), ``D_RR = P D_LL P`` and ``D_RL = P D_LR P``, the
     wave condition divided by ``lambda`` splits into even (E) and odd (O) unknowns,
 
         [[S_E + mu A, eta B], [eta C, S_O + mu D]] phi = 0,
