@@ -105,3 +105,13 @@ def test_nothing_cites_an_issue_number():
     hits = [f"{p.relative_to(root)}:{i}: {line.strip()}" for p in files
             for i, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
     assert not hits, "\n".join(hits)
+
+
+#: The most lines a module may have: one concept, readable in a sitting.
+MAX_LINES = 700
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_module_is_too_long(name):
+    lines = len(MODULES[name].read_text().splitlines())
+    assert lines <= MAX_LINES, f"{name}: {lines} lines (at most {MAX_LINES})"
