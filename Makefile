@@ -1,10 +1,14 @@
 # Build and test cochlea-wfe and its book.
 #
-#   make book    build the HTML book into book/_build/html (warnings are errors)
-#   make test    build the book if it is not up to date, then run the test suite (tests/);
-#                every chapter is executed once, by the build (see environment-notes.md)
+#   make book    build the HTML book into book/_build/html (warnings are errors): execute the
+#                chapters the cache lacks, then render (tools/build_book.py; a no-op when
+#                nothing changed since its last successful build)
+#   make test    the same build, then the test suite (tests/), which checks the chapters that
+#                build executed instead of executing them again (see environment-notes.md)
 #   make lint    ruff
-#   make bench   run benchmarks/run.py and benchmarks/threads.py (the thread settings a user has)
+#   make bench   run benchmarks/run.py and benchmarks/threads.py (the thread settings a user
+#                has); both write their results (benchmarks/*.json, committed), which the
+#                performance chapter shows
 #   make lab     open the chapters in JupyterLab (if installed)
 #   make figures Figs. 1-7 and Table 1 into book/_build/figures (python -m cochlea figures)
 #   make clean   remove the virtual environment, the built book and all caches
@@ -23,11 +27,9 @@ PIP    := $(BIN)/python -m pip --disable-pip-version-check
 MIN_PY := 3.11
 # Exit status 0 if this Python is at least $(MIN_PY) (for `$(PYTHON) -c`).
 PY_OK  := import sys; sys.exit(sys.version_info[:2] < tuple(map(int, '$(MIN_PY)'.split('.'))))
-# tests/book_build.py: the one book build (and its freshness stamp) of `book` and `test`.
-BUILD_BOOK := $(BIN)/python tests/book_build.py
-# --all: re-read and so re-execute every chapter on every build, so the book always matches
-# the code and every page's warnings count. `make book BOOKFLAGS=` builds incrementally.
-BOOKFLAGS ?= --all
+# The one book build of `book` and `test`: the chapters executed into jupyter-cache (again
+# only when they or the package changed), then `jupyter-book build --all` from that cache.
+BUILD_BOOK := $(BIN)/python tools/build_book.py
 # The tests on every core (at most 4), each test file on one worker (its module fixtures are
 # computed once). `make test PYTESTFLAGS=` runs them in one process.
 PYTESTFLAGS ?= -n auto --maxprocesses 4 --dist loadfile
@@ -92,12 +94,12 @@ $(STAMP): pyproject.toml $(REQS) $(if $(VENV_PROBLEM),FORCE)
 FORCE:
 
 book: $(STAMP)
-	$(BUILD_BOOK) $(BOOKFLAGS)
+	$(BUILD_BOOK)
 
-# The book first (unless its last build is a successful build of the current sources), so
-# that every chapter is executed once: the notebook and browser tests check that build.
+# The book first (nothing to do if its last build is a successful build of the current
+# sources), so that every chapter is executed once: the notebook and browser tests check it.
 test: $(STAMP)
-	$(BUILD_BOOK) --if-stale --quiet
+	$(BUILD_BOOK)
 	$(BIN)/python -m pytest $(PYTESTFLAGS)
 
 lint: $(STAMP)

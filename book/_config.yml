@@ -9,9 +9,10 @@ exclude_patterns: [_build, _ext, Thumbs.db, .DS_Store, "**.ipynb_checkpoints", "
 only_build_toc_files: true
 
 execute:
-  # `make book` (tests/book_build.py) executes every chapter afresh, two at a time, into
-  # MyST-NB's cache (book/_build/.jupyter_cache) before Sphinx runs; Sphinx takes the
-  # outputs from there. A plain `jupyter-book build book` executes what the cache lacks.
+  # `make book` (tools/build_book.py) executes the chapters that MyST-NB's cache
+  # (book/_build/.jupyter_cache) lacks, two at a time, before Sphinx runs; Sphinx takes the
+  # outputs from there. A plain `jupyter-book build book` executes what the cache lacks,
+  # one at a time, and does not know when the package changed (the build script does).
   execute_notebooks: cache
   timeout: 600               # seconds per cell
   run_in_temp: false         # cells run with cwd = book/
@@ -60,7 +61,6 @@ sphinx:
   local_extensions:
     ipynb_download: _ext       # puts book/_ext on sys.path (the extension is listed below)
     paper_role: _ext           # the {paper} role (book/_ext/paper_role.py)
-    cached_outputs: _ext       # the executed notebooks in _build/jupyter_execute
   config:
     # The complete extension list. It replaces Jupyter Book's default list in order to leave
     # out sphinx_thebe (it writes the web URL of the thebe library and a Binder config into
@@ -80,7 +80,6 @@ sphinx:
       - sphinx.ext.napoleon        # numpy-style docstrings
       - sphinxcontrib.bibtex       # references.bib
       - sphinx-mathjax-offline     # MathJax 3 from the package, copied to _static/mathjax/
-      - cached_outputs             # book/_ext: the executed notebooks, from the cache
       - ipynb_download             # book/_ext: the executed .ipynb next to the .md download
       - paper_role                 # book/_ext: {paper}`...`, the paper's numbers, marked
     # the page contents list sections (one per module on the API page), not every

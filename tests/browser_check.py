@@ -41,9 +41,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from book_build import is_notebook, toc_pages  # the one toc reader (tests/ on sys.path)
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+from build_book import is_notebook, toc_pages  # noqa: E402  (the one toc reader)
+
 BOOK = ROOT / "book"
 HTML = BOOK / "_build" / "html"
 SCREENSHOTS = BOOK / "_build" / "screenshots"

@@ -1,11 +1,19 @@
-"""Shared fixtures: the paper's case at 1 kHz, computed once per test session."""
+"""Shared fixtures: the paper's case at 1 kHz, computed once per test session.
 
+Also puts ``tools/`` on ``sys.path``: the notebook tests use the book's build script,
+``tools/build_book.py``.
+"""
+
+import sys
 import warnings
+from pathlib import Path
 
 import pytest
 from models import PAPER, PAPER_MESH, SMALL
 
 from cochlea import fe, segments, wfe
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
 
 
 @pytest.fixture(scope="session")

@@ -1,8 +1,8 @@
 """The built book as a reader sees it: every page opened in a real (headless) Chromium.
 
-Uses the build in ``book/_build`` when it is up to date (``tests/book_build.py`` judges
-that, for ``tests/test_notebooks.py`` too; ``make test`` builds the book first when it is
-not); otherwise builds it first, with the same command as ``make book``.
+Uses the build in ``book/_build`` when it is a successful build of the current sources
+(``tools/build_book.py`` judges that, for ``tests/test_notebooks.py`` too; ``make test``
+builds the book first); otherwise builds it first, with the same script as ``make book``.
 
 Needs Debian's ``chromium`` (``/usr/bin/chromium``) and never installs it: without it the
 browser tests are skipped with one line naming the command that installs it, except under
@@ -19,12 +19,11 @@ import contextlib
 import fcntl
 import os
 
-import book_build
 import browser_check as bc
+import build_book  # tools/build_book.py (browser_check puts tools/ on sys.path)
 import pytest
 
 ROOT = bc.ROOT
-BUILD_TIMEOUT = 900  # s; a full build executes every chapter (about 2 min)
 # Debian's package (the checks drive its /usr/bin/chromium); root needs no sudo.
 INSTALL = ("" if os.geteuid() == 0 else "sudo ") + "apt-get install chromium"
 
@@ -46,15 +45,6 @@ def _lock():
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
-def _build_book(reason: str) -> None:
-    result = book_build.build(echo=False, timeout=BUILD_TIMEOUT)
-    log = result.log.relative_to(ROOT)
-    if result.returncode != 0:
-        pytest.fail(f"the book was out of date ({reason}) and its build failed (exit "
-                    f"{result.returncode}, {result.seconds:.0f} s); log: {log}\n"
-                    + "\n".join(result.problems()), pytrace=False)
-
-
 MISSING = (f"no {bc.CHROMIUM}: `{INSTALL}` (Debian) installs it, to check the book in a "
            "browser")
 if not os.access(bc.CHROMIUM, os.X_OK) and not in_ci():
@@ -73,9 +63,10 @@ def chromium() -> str:
 def reports(chromium):
     """One browser pass over the whole book (built first if it is out of date)."""
     with _lock():
-        reason = book_build.stale_reason()
-        if reason:
-            _build_book(reason)
+        status = build_book.build()     # nothing to do when the build is current
+        if status != 0:
+            pytest.fail(f"the book's build failed (exit {status}; its output is above)",
+                        pytrace=False)
         return bc.check_site(bc.HTML, bc.SCREENSHOTS, chromium)
 
 

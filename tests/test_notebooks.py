@@ -4,13 +4,13 @@ The chapters are the files listed in ``book/_toc.yml``, in its order; each becom
 whose id is the chapter's name. Pages that are not notebooks (no kernelspec in their front
 matter, such as the API reference and the bibliography) or have no code cells are skipped.
 
-When ``book/_build`` holds an up-to-date, successful build (``tests/book_build.py`` judges
-that; ``make test`` builds the book first when it does not), a chapter is not run again:
-its test checks the notebook that MyST-NB executed during the build,
-``book/_build/jupyter_execute/<chapter>.ipynb`` (its code cells are the source's, each was
-executed, none has an error output). Otherwise the chapter is read with jupytext and run
-with nbclient on the ``python3`` kernel, with the working directory ``book/`` (as in the
-book build), so a chapter that fails here also fails ``make book``.
+When ``book/_build`` holds a successful build of the current sources
+(``tools/build_book.py`` judges that; ``make test`` builds the book first), a chapter is not
+run again: its test checks the notebook that build executed, from the book's jupyter-cache
+(its code cells are the source's, each was executed, none has an error output or wrote to
+stderr). Otherwise the chapter is read with jupytext and run with nbclient on the
+``python3`` kernel, with the working directory ``book/`` (as in the book build), so a
+chapter that fails here also fails ``make book``.
 
 A failing cell fails the test with one line, ``chapter, cell N: ErrorName: message``
 (N counts the chapter's code cells from 1), followed by where that cell is in the source.
@@ -25,16 +25,15 @@ import os
 import re
 from pathlib import Path
 
-import book_build
+import build_book  # tools/build_book.py (tests/conftest.py puts tools/ on sys.path)
 import jupytext
 import nbformat
 import pytest
-import yaml
-from book_build import toc_files
+from build_book import toc_pages
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
-BOOK = book_build.BOOK
+BOOK = build_book.BOOK
 TIMEOUT = 600  # seconds per cell, as `execute.timeout` in book/_config.yml
 KERNEL = "python3"
 SUFFIXES = (".md", ".ipynb")
@@ -69,12 +68,10 @@ def read_notebook(path: Path) -> nbformat.NotebookNode | None:
 
 
 def _chapters() -> list:
-    toc = yaml.safe_load((BOOK / "_toc.yml").read_text(encoding="utf-8"))
     params = []
-    for name in toc_files(toc):
-        chapter = Path(name).with_suffix("").as_posix() if Path(name).suffix in SUFFIXES else name
+    for chapter in toc_pages(BOOK):
         try:
-            path = chapter_path(name)
+            path = chapter_path(chapter)
         except FileNotFoundError:
             params.append(pytest.param(None, id=chapter))  # fails in the test, with a message
             continue
@@ -170,16 +167,16 @@ def _stderr_of(cell) -> str:
 
 
 @pytest.fixture(scope="session")
-def stale_build() -> str | None:
-    """Why the book's build cannot be checked instead of executing (None: it can).
+def built() -> bool:
+    """Whether the book's build can be checked instead of executing the chapters.
 
     Judged when the first chapter's test runs, so after tests/test_browser.py, which comes
     first and may have built the book."""
-    return book_build.stale_reason()
+    return build_book.current()
 
 
 @pytest.mark.parametrize("path", _chapters())
-def test_chapter_executes(path: Path | None, request, stale_build) -> None:
+def test_chapter_executes(path: Path | None, request, built) -> None:
     chapter = request.node.callspec.id
     if path is None:
         pytest.fail(
@@ -187,9 +184,8 @@ def test_chapter_executes(path: Path | None, request, stale_build) -> None:
             pytrace=False,
         )
     nb = read_notebook(path)
-    if stale_build is None:
-        executed = nbformat.read(BOOK / "_build" / "jupyter_execute" / f"{chapter}.ipynb",
-                                 as_version=4)
+    executed = build_book.executed(path) if built else None
+    if executed is not None:
         report = check_executed(chapter, path, nb, executed)
         if report:
             pytest.fail(report, pytrace=False)

@@ -42,8 +42,7 @@ import re
 from pathlib import Path
 
 import pytest
-import yaml
-from test_notebooks import BOOK, chapter_path, read_notebook, toc_files
+from test_notebooks import BOOK, chapter_path, read_notebook, toc_pages
 
 NUMBER = re.compile(r"(?<![\w.])[-−+]?\d+(?:[.,]\d+)*%?")
 _ROLES = ("glue", "glue:text", "glue:md", "glue:any", "glue:figure", "paper", "cite",
@@ -180,9 +179,8 @@ def scan(text: str, where: str = "text") -> list[str]:
 
 
 def _chapters() -> list:
-    toc = yaml.safe_load((BOOK / "_toc.yml").read_text(encoding="utf-8"))
     params = []
-    for name in toc_files(toc):
+    for name in toc_pages(BOOK):
         path = chapter_path(name)
         if path.suffix != ".md" or read_notebook(path) is None:
             continue  # the API reference and the bibliography: not notebooks, no numbers

@@ -1,0 +1,203 @@
+"""Build the book: execute its chapters into jupyter-cache, then render it with Sphinx.
+
+``python tools/build_book.py`` (``make book``; ``make test`` runs it first) does:
+
+1. **Key the cache on the package.** MyST-NB's jupyter-cache (``book/_build/.jupyter_cache``)
+   matches an executed chapter on its code cells only, so a changed package would re-execute
+   nothing. So the build keeps, beside the cache (``depends.sha256``), a digest of the files
+   the chapters' outputs depend on besides their own code, :data:`DEPENDS` (the package's
+   sources at any depth, the benchmarks and stored results the performance chapter imports
+   and reads, the pinned toolchain), and empties the cache when that digest changed. So an
+   edited package module re-executes every chapter, an edited chapter only itself.
+2. **Execute what the cache lacks.** Each notebook chapter of ``_toc.yml``, read as MyST-NB
+   reads it, that the cache does not match is executed by jupyter-cache's
+   ``single_nb_execution`` (what MyST-NB itself calls) in the book's folder, :data:`WORKERS`
+   at a time in worker processes, the longest first (by its last execution time, in the
+   cache), and stored in the cache. A failing cell prints its traceback and fails the build;
+   Sphinx does not run.
+3. **Render.** ``jupyter-book build book --warningiserror --keep-going --all``; with
+   ``execute_notebooks: cache`` (``_config.yml``) MyST-NB takes every chapter's outputs from
+   the cache. Every page is read again, so that every warning fails the build.
+4. **Stamp.** A successful build writes ``book/_build/.build-ok``: a digest of the book's
+   sources and :data:`DEPENDS`. While it matches (:func:`current`) the build does nothing,
+   and the notebook and browser tests check this build instead of making their own.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import multiprocessing
+import os
+import subprocess
+import sys
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BOOK = ROOT / "book"
+#: The files, besides a chapter's code, that its outputs depend on (globs under the root).
+DEPENDS = ("cochlea/**/*.py", "benchmarks/*.py", "benchmarks/*.json", "requirements/*.txt")
+SKIP = {"_build", "__pycache__", ".ipynb_checkpoints"}   # not sources of the book
+WORKERS = min(2, os.cpu_count() or 1)                     # chapters executed at once
+STAMP = ".build-ok"
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def digest(root: Path, files) -> str:
+    """SHA-256 of the files' paths (relative to ``root``) and contents."""
+    h = hashlib.sha256()
+    for path in sorted(files):
+        h.update(f"{path.relative_to(root).as_posix()}\0".encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def dependencies(root: Path = ROOT) -> list[Path]:
+    return [p for pattern in DEPENDS for p in root.glob(pattern) if p.is_file()]
+
+
+def sources(book: Path = BOOK) -> list[Path]:
+    return [p for p in book.rglob("*")
+            if p.is_file() and not SKIP & set(p.relative_to(book).parts)]
+
+
+def toc_pages(book: Path = BOOK) -> list[str]:
+    """The pages of ``_toc.yml``, in order (document names)."""
+    from sphinx_external_toc.parsing import parse_toc_yaml
+
+    return list(parse_toc_yaml(book / "_toc.yml"))
+
+
+def source(page: str, book: Path = BOOK) -> Path:
+    """The source file of a page (``.md`` or ``.ipynb``)."""
+    md = book / f"{page}.md"
+    return md if md.is_file() else book / f"{page}.ipynb"
+
+
+def is_notebook(page: str, book: Path = BOOK) -> bool:
+    """Whether MyST-NB executes the page (a notebook, or MyST markdown that is one)."""
+    from myst_nb.core.read import is_myst_markdown_notebook
+
+    path = source(page, book)
+    return path.suffix == ".ipynb" or is_myst_markdown_notebook(path.read_text("utf-8"))
+
+
+def read(path: Path):
+    """A chapter as the notebook MyST-NB reads (so that its cache entry matches)."""
+    import nbformat
+    from myst_nb.core.read import myst_nb_reader_plugin
+
+    if path.suffix == ".ipynb":
+        return nbformat.read(path, as_version=4)
+    return myst_nb_reader_plugin(str(path))
+
+
+def cache(book: Path = BOOK):
+    from jupyter_cache import get_cache
+
+    return get_cache(str(book / "_build" / ".jupyter_cache"))
+
+
+def executed(path: Path, book: Path = BOOK):
+    """The chapter at ``path`` with its outputs from the cache, or None if it has none."""
+    try:
+        return cache(book).merge_match_into_notebook(read(path))[1]
+    except KeyError:
+        return None
+
+
+def current(book: Path = BOOK, root: Path = ROOT) -> bool:
+    """Whether ``book/_build`` is a successful build of the current sources."""
+    stamp = book / "_build" / STAMP
+    return (stamp.is_file() and (book / "_build" / "html").is_dir()
+            and stamp.read_text() == digest(root, sources(book) + dependencies(root)))
+
+
+def _execute(nb, cwd: str, timeout: int):
+    """In a worker: execute a chapter's notebook; (it, seconds, traceback or None)."""
+    from jupyter_cache.executors.utils import single_nb_execution
+
+    result = single_nb_execution(nb, cwd=cwd, timeout=timeout, allow_errors=False)
+    return nb, result.time, result.exc_string
+
+
+def execute(book: Path = BOOK, root: Path = ROOT) -> tuple[dict[str, float], dict[str, str]]:
+    """Execute the chapters the cache lacks (see the module's docstring, steps 1 and 2).
+
+    Returns the executed chapters' seconds and the failed chapters' tracebacks."""
+    import yaml
+    from jupyter_cache.base import CacheBundleIn
+
+    store, key = cache(book), digest(root, dependencies(root))
+    marker = store.path / "depends.sha256"
+    last = {r.uri: r.data.get("execution_seconds", 0.0) for r in store.list_cache_records()}
+    if not marker.is_file() or marker.read_text() != key:
+        store.clear_cache()     # outputs of other sources (or of unknown ones)
+        store.path.mkdir(parents=True, exist_ok=True)
+        marker.write_text(key)
+    todo = {}
+    for page in toc_pages(book):
+        if is_notebook(page, book):
+            nb = read(source(page, book))
+            try:
+                store.match_cache_notebook(nb)
+            except KeyError:
+                todo[page] = nb
+    config = yaml.safe_load((book / "_config.yml").read_text("utf-8")) or {}
+    timeout = (config.get("execute") or {}).get("timeout", 30)
+    seconds, failed = {}, {}
+    with ProcessPoolExecutor(WORKERS, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(_execute, todo[page], str(book), timeout): page for page in
+                   sorted(todo, key=lambda p: -last.get(str(source(p, book)), float("inf")))}
+        for future in as_completed(futures):   # the unknown first, then the longest
+            page = futures[future]
+            try:
+                nb, took, error = future.result()
+            except Exception as err:   # e.g. the kernel died
+                took, error = 0.0, "".join(traceback.format_exception(err))
+            if error:
+                failed[page] = error
+                print(f"{page}: FAILED\n{error}", flush=True)
+                continue
+            store.cache_notebook_bundle(
+                CacheBundleIn(nb, str(source(page, book)), data={"execution_seconds": took}),
+                check_validity=False, overwrite=True)
+            seconds[page] = took
+            print(f"{page}: executed in {took:.1f} s", flush=True)
+    return seconds, failed
+
+
+def build(book: Path = BOOK, root: Path = ROOT) -> int:
+    """Build the book unless :func:`current`; the exit status."""
+    if current(book, root):
+        print(f"{book.relative_to(root)}/_build is a build of the current sources: "
+              "nothing to do")
+        return 0
+    t0 = time.monotonic()
+    (book / "_build" / STAMP).unlink(missing_ok=True)
+    inputs = digest(root, sources(book) + dependencies(root))  # as the build starts
+    bin_dir = Path(sys.executable).parent               # the kernels: this Python's
+    os.environ["PATH"] = f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}"
+    os.environ.setdefault("JUPYTER_PREFER_ENV_PATH", "1")
+    for var in THREAD_VARS:     # many small matrices: threaded BLAS would only oversubscribe
+        os.environ.setdefault(var, "1")
+    seconds, failed = execute(book, root)
+    if failed:
+        print(f"error: {', '.join(failed)} failed (tracebacks above); not rendering the book",
+              file=sys.stderr)
+        return 1
+    print(f"executed {len(seconds)} chapter(s) in {time.monotonic() - t0:.1f} s")
+    command = [str(bin_dir / "jupyter-book"), "build", str(book.relative_to(root)),
+               "--warningiserror", "--keep-going", "--all"]
+    status = subprocess.run(command, cwd=root).returncode
+    if status == 0:
+        (book / "_build" / STAMP).write_text(inputs)
+    print(f"book: {'built' if status == 0 else 'FAILED'} in {time.monotonic() - t0:.0f} s",
+          file=sys.stdout if status == 0 else sys.stderr)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(build())
