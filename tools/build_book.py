@@ -55,10 +55,12 @@ def digest(root: Path, files) -> str:
 
 
 def dependencies(root: Path = ROOT) -> list[Path]:
+    """The files of :data:`DEPENDS` under ``root``."""
     return [p for pattern in DEPENDS for p in root.glob(pattern) if p.is_file()]
 
 
 def sources(book: Path = BOOK) -> list[Path]:
+    """Every source file of the book (all of ``book`` but the build and caches)."""
     return [p for p in book.rglob("*")
             if p.is_file() and not SKIP & set(p.relative_to(book).parts)]
 
@@ -95,6 +97,7 @@ def read(path: Path):
 
 
 def cache(book: Path = BOOK):
+    """The book's jupyter-cache (MyST-NB's default place for it)."""
     from jupyter_cache import get_cache
 
     return get_cache(str(book / "_build" / ".jupyter_cache"))
@@ -126,7 +129,13 @@ def _execute(nb, cwd: str, timeout: int):
 def execute(book: Path = BOOK, root: Path = ROOT) -> tuple[dict[str, float], dict[str, str]]:
     """Execute the chapters the cache lacks (see the module's docstring, steps 1 and 2).
 
-    Returns the executed chapters' seconds and the failed chapters' tracebacks."""
+    Returns
+    -------
+    seconds : dict
+        Each executed chapter's execution time, s.
+    failed : dict
+        Each failed chapter's traceback (printed too).
+    """
     import yaml
     from jupyter_cache.base import CacheBundleIn
 
@@ -170,7 +179,13 @@ def execute(book: Path = BOOK, root: Path = ROOT) -> tuple[dict[str, float], dic
 
 
 def build(book: Path = BOOK, root: Path = ROOT) -> int:
-    """Build the book unless :func:`current`; the exit status."""
+    """Build the book (steps 1-4 of the module's docstring) unless it is :func:`current`.
+
+    Returns
+    -------
+    int
+        The exit status: 0 after a successful build (or none needed).
+    """
     if current(book, root):
         print(f"{book.relative_to(root)}/_build is a build of the current sources: "
               "nothing to do")
