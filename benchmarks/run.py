@@ -216,7 +216,7 @@ def growth(nxs=(256, 512, 1024, 2048, 4096), sections=((4, 4, 4), (8, 8, 8), (16
             mesh = Mesh(nx=section_nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
             # the block elimination, whose cube-of-the-face growth the book describes (the
             # duct modes are timed by sections_case)
-            row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
+            row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face, "nx": section_nx,
                    "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="blocks"),
                                  repeat, warmup=False)}
             out["section"].append(row)
@@ -242,7 +242,7 @@ def sections_case(sections=SECTIONS, repeat: int = 3, nx: int = 512) -> list[dic
     for ny_bm, ny_rest, nz in sections:
         mesh = Mesh(nx=nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
         reps = repeat if mesh.n_face <= 1000 else 1
-        row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
+        row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face, "nx": nx,
                "estimate_mib": {m: ducts.memory_estimate(mesh, m) / 2**20
                                 for m in ("modes", "blocks")}}
         row["modes"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="modes"),
