@@ -77,7 +77,7 @@ def _fluid_sign_changes(study, reading):
 def _wave5_bending(study, reading):
     w = study.waves(reading)
     col = wfe.select_waves(w)[4]
-    frac = wfe.radial_bending_fraction(w, 2)[:, col]
+    frac = wfe.radial_bending_fraction(w, order=2)[:, col]
     return float(frac[int(np.argmax(w.k[:, col].real))])
 
 

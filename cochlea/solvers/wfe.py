@@ -65,7 +65,7 @@ from ..model.parameters import BoxModel
 from ..model.partition import partition_of
 from .wfe_eigen import _all_by_continuation, _forward_waves, _from_pairs, _least_attenuated, _track
 
-__all__ = ["Waves", "analyse", "face_blocks", "AliasingWarning", "select_waves",
+__all__ = ["Waves", "analyse", "segment_blocks", "AliasingWarning", "select_waves",
            "radial_bending_fraction", "transfer_matrix", "verify"]
 
 
@@ -94,7 +94,7 @@ def _which(which) -> str:
     return which
 
 
-def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def segment_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(D~_LL + D~_LR, D~_LR, D~_LL)`` of every segment, each ``(nx, n_face, n_face)``.
 
     The first, whose fluid part is ``(Delta/2)(Kyz - k0^2 Myz)``, is formed from the
@@ -108,7 +108,7 @@ def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     >>> from cochlea import BoxModel, Mesh, segments
     >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
     >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, mesh)
-    >>> [b.shape for b in face_blocks(seg)]
+    >>> [b.shape for b in segment_blocks(seg)]
     [(256, 6, 6), (256, 6, 6), (256, 6, 6)]
     """
     _segments(seg)
@@ -267,7 +267,7 @@ class Waves:
 
 def _check_mirror(seg: Segments) -> None:
     """``ValueError`` unless the segments' BM blocks are mirror-symmetric (the fluid's are
-    by construction): what :func:`face_blocks` checks, without forming the face blocks."""
+    by construction): what :func:`segment_blocks` checks, without forming the face blocks."""
     nb = len(seg.bm_index) // 2
     bm = seg.bm
     scale = max(seg.fluid.max(), -seg.fluid.min())    # |fluid|'s largest, no temporary
@@ -383,7 +383,7 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     marginal = 0.05 if partition_of(segments.model).active else 1e-10
     what = f"the WFE eigenproblem at frequency={segments.frequency} Hz"
     if n_waves is None and method == "dense":
-        s, c, ll = face_blocks(segments)
+        s, c, ll = segment_blocks(segments)
         k, lam, phi, qf, qb, norm = _forward_waves(ll, c, s, delta, what, marginal=marginal)
     elif n_waves is None:
         _check_mirror(segments)
@@ -420,7 +420,7 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     )
 
 
-def radial_bending_fraction(waves: Waves, order: int = 2) -> np.ndarray:
+def radial_bending_fraction(waves: Waves, *, order: int = 2) -> np.ndarray:
     """Share of each wave's radial BM shape in ``sin(order pi y / B)``, ``(nx, n_face)``.
 
     ``|<w, s>|^2 / (<w, w> <s, s>)`` over the sampled radial shape: 1 for a pure
@@ -431,7 +431,7 @@ def radial_bending_fraction(waves: Waves, order: int = 2) -> np.ndarray:
     >>> from cochlea import BoxModel, Mesh, wfe
     >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)   # small and fast
     >>> waves = wfe.analyse(BoxModel(bm_mass=0.2), 1000.0, mesh)
-    >>> f = radial_bending_fraction(waves, 1)
+    >>> f = radial_bending_fraction(waves, order=1)
     >>> f.shape, bool(np.all((f >= 0) & (f <= 1)))
     ((256, 6), True)
     """
@@ -446,7 +446,7 @@ def radial_bending_fraction(waves: Waves, order: int = 2) -> np.ndarray:
         return np.where(den > 0, num / den, 0.0)
 
 
-def select_waves(waves: Waves, n_least: int = 4, threshold: float = 0.5) -> np.ndarray:
+def select_waves(waves: Waves, *, n_least: int = 4, threshold: float = 0.5) -> np.ndarray:
     """The paper's five waves (Fig. 5): columns of ``waves`` to plot.
 
     The ``n_least`` waves least attenuated at the base (the tracked columns
@@ -471,7 +471,7 @@ def select_waves(waves: Waves, n_least: int = 4, threshold: float = 0.5) -> np.n
     _waves(waves)
     n_least = check_integer("n_least", n_least, 1, waves.k.shape[1] - 1)
     threshold = check_real("threshold", threshold, 0.0, 1.0)
-    frac = radial_bending_fraction(waves, 2)
+    frac = radial_bending_fraction(waves, order=2)
     cols = np.arange(n_least, waves.k.shape[1])
     ok = frac[:, cols] > threshold
     if not ok.any():

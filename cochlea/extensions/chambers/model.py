@@ -250,7 +250,7 @@ class TwoChamberSegments:
 
         The sum's fluid part ``(Delta/2)(Kyz - k0^2 Myz)`` is formed from the cross-sections
         directly (the ``+-Myz/Delta`` of the other two cancel in it), as in
-        :func:`cochlea.solvers.wfe.face_blocks`. ``D~_RR = D~_LL`` and ``D~_RL = D~_LR^T =
+        :func:`cochlea.solvers.wfe.segment_blocks`. ``D~_RR = D~_LL`` and ``D~_RL = D~_LR^T =
         D~_LR`` (a segment is mirror-symmetric in x).
         """
         nf, nx = self.mesh.n_face, self.n

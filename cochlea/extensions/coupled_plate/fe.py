@@ -78,7 +78,7 @@ class Faces:
     sums_common : ndarray (m, m)
         The common part of ``D_LL + D_LR``, its fluid part ``(Delta/2)(Kyz - k0^2 Myz)``
         formed directly (no cancellation for long waves, as
-        :func:`cochlea.solvers.wfe.face_blocks`).
+        :func:`cochlea.solvers.wfe.segment_blocks`).
     odd : ndarray of int
         Face unknowns that change sign under the mirror ``x -> -x`` (the plate's dw/dx).
     fixed_first, fixed_last : ndarray of int
@@ -345,7 +345,7 @@ def faces_of(seg: Segments) -> Faces:
     nf = seg.mesh.n_face
     cs = cross_section(seg.model, seg.mesh)
     k0sq = (seg.omega / seg.model.sound_speed) ** 2
-    # as cochlea.solvers.wfe.face_blocks: the fluid part of D_LL + D_LR formed directly
+    # as cochlea.solvers.wfe.segment_blocks: the fluid part of D_LL + D_LR formed directly
     sums = ((seg.mesh.spacing(seg.model) / 2) * (cs.stiffness - k0sq * cs.mass)).astype(complex)
     recovery = np.zeros((seg.n,) + seg.recovery.shape[1:2] + (2 * nf,), dtype=complex)
     recovery[:, :, seg.bm_index] = seg.recovery
