@@ -10,7 +10,7 @@ import warnings
 import numpy as np
 import pytest
 
-from cochlea import BoxModel, Mesh, Study, fe, wfe
+from cochlea import BoxModel, Mesh, Study, fe, sweeps, wfe
 from cochlea.model.parameters import AboveBaseWarning
 
 COARSE = Mesh(nx=128, ny_bm=2, ny_rest=2, nz=2)
@@ -91,7 +91,8 @@ def test_a_cached_array_cannot_be_changed(study):
     lambda m: fe.solve(m, 30e3, COARSE),
     lambda m: wfe.analyse(m, 30e3, COARSE),
     lambda m: fe.solve(fe.solve(m, 30e3, COARSE).segments),
-], ids=["fe.solve", "wfe.analyse", "fe.solve(segments)"])
+    lambda m: sweeps.sweep(m, [1e3, 30e3], COARSE),
+], ids=["fe.solve", "wfe.analyse", "fe.solve(segments)", "sweeps.sweep"])
 def test_above_the_base_a_named_warning(call):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

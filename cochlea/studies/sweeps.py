@@ -21,7 +21,7 @@ import numpy as np
 from ..base.blas import limit_threads, limited
 from ..base.validation import check_frequency, check_instance, check_integer
 from ..model.mesh import Mesh
-from ..model.parameters import BoxModel
+from ..model.parameters import BoxModel, warn_above_base
 from ..solvers import fe
 
 __all__ = ["peak_places", "mesh_study", "sweep", "SweepError", "MAX_CHUNK"]
@@ -52,7 +52,7 @@ def _frequencies(frequencies) -> list[float]:
 
 
 @limit_threads
-def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = None,
+def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = None, *,
                 progress: bool = False) -> np.ndarray:
     """FE response peak ``(x_peak m, level dB)`` at each frequency, ``(n, 2)``.
 
@@ -78,7 +78,7 @@ def peak_places(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None
 
 
 @limit_threads
-def mesh_study(model: BoxModel, frequency: float, meshes: Iterable[Mesh],
+def mesh_study(model: BoxModel, frequency: float, meshes: Iterable[Mesh], *,
                progress: bool = False) -> list[fe.FEResult]:
     """The FE response on each mesh (for convergence studies).
 
@@ -454,6 +454,8 @@ def sweep(model, frequencies, mesh: Mesh | None = None, *, executor=None,
     """
     models, single = _models(model)
     freqs = _frequencies(frequencies)
+    for m in models:
+        warn_above_base(m, max(freqs), "sweep")
     mesh = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
     _check_progress(progress)
     if chunk_size is not None:
