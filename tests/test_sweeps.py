@@ -12,7 +12,7 @@ from cochlea import BoxModel, Mesh, fe, partition, sweeps, thresholds
 
 
 def test_bisect_finds_a_jump():
-    b = thresholds.bisect(lambda x: -1.0 if x < 0.37 else 1.0, 0.0, 1.0, 1e-9)
+    b = thresholds.bisect(lambda x: -1.0 if x < 0.37 else 1.0, 0.0, 1.0, tol=1e-9)
     assert b.low <= 0.37 <= b.high and b.high - b.low <= 1e-9   # the tolerance asked
 
 
@@ -24,17 +24,18 @@ def test_peak_places_and_mesh_study_agree_with_fe(small_result):
 
 
 @pytest.mark.parametrize("call, error, pattern", [
-    (lambda: thresholds.bisect("g", 0.0, 1.0, 1e-3), TypeError, r"g must be a callable"),
-    (lambda: thresholds.bisect(abs, 1.0, 0.0, 1e-3), ValueError,
+    (lambda: thresholds.bisect("g", 0.0, 1.0, tol=1e-3), TypeError, r"g must be a callable"),
+    (lambda: thresholds.bisect(abs, 1.0, 0.0, tol=1e-3), ValueError,
      r"the bracket must have low < high"),
-    (lambda: thresholds.bisect(abs, 0.0, 1.0, 0.0), ValueError, r"tol must be > 0"),
-    (lambda: thresholds.bisect(abs, 0.0, np.inf, 1e-3), ValueError, r"high must be a finite real"),
-    (lambda: thresholds.bisect(abs, True, 1.0, 1e-3), ValueError, r"low must be a finite real"),
-    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-3, max_iter=0), ValueError,
+    (lambda: thresholds.bisect(abs, 0.0, 1.0, tol=0.0), ValueError, r"tol must be > 0"),
+    (lambda: thresholds.bisect(abs, 0.0, np.inf, tol=1e-3), ValueError,
+     r"high must be a finite real"),
+    (lambda: thresholds.bisect(abs, True, 1.0, tol=1e-3), ValueError, r"low must be a finite real"),
+    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, tol=1e-3, max_iter=0), ValueError,
      r"max_iter must be an integer >= 1, got 0"),
-    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-9, max_iter=3), RuntimeError,
+    (lambda: thresholds.bisect(lambda x: x - 0.3, 0.0, 1.0, tol=1e-9, max_iter=3), RuntimeError,
      r"still wider than tol=1e-09 after max_iter=3 halvings"),
-    (lambda: thresholds.bisect(lambda x: x + 1, 0.0, 1.0, 1e-3), ValueError,
+    (lambda: thresholds.bisect(lambda x: x + 1, 0.0, 1.0, tol=1e-3), ValueError,
      r"no sign change on \[0\.0, 1\.0\]"),
     (lambda: thresholds.apical_gap(PAPER, 1000.0, method="fem"), ValueError,
      r"method must be 'wfe' or 'analytic', got 'fem'"),

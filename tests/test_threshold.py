@@ -22,7 +22,7 @@ def test_double_eigenvalue_equals_the_tracked_bisection(study, reading):
     # hold it: the two routes agree to within half the final bracket.
     bisection = study.damping_threshold(reading, bracket=(ep.damping_ratio - 0.005,
                                                           ep.damping_ratio + 0.005))
-    assert abs(ep.damping_ratio - bisection) <= 1e-3 + 1e-9
+    assert abs(ep.damping_ratio - bisection.value) <= 1e-3 + 1e-9
 
 
 def test_threshold_does_not_depend_on_the_stiffness_mass(study):
@@ -55,9 +55,9 @@ def test_fine_faces_find_the_point_from_their_least_attenuated_waves(study, monk
     start = study.exceptional_point(FIGURES)
     guess = (start.x, start.damping_ratio, start.k * (1 + 1e-3), start.k * (1 - 1e-3))
     model = study.model(FIGURES)
-    arnoldi = thresholds.exceptional_point(model, 1000.0, fine, guess)
+    arnoldi = thresholds.exceptional_point(model, 1000.0, fine, guess=guess)
     monkeypatch.setattr(fe, "MODES_FROM", fine.n_face)        # every wave, dense
-    dense = thresholds.exceptional_point(model, 1000.0, fine, guess)
+    dense = thresholds.exceptional_point(model, 1000.0, fine, guess=guess)
     assert arnoldi.damping_ratio == pytest.approx(dense.damping_ratio, abs=1e-8)
     assert arnoldi.x == pytest.approx(dense.x, abs=1e-9)
 

@@ -96,7 +96,7 @@ def _apical_ratio(study, reading):
                "zeta@figures": "not reproduced",
                "zeta@1ch-added": "reading"})
 def _damping_threshold(study, reading):
-    return q.damping_threshold(study, reading)
+    return study.exceptional_point(reading).damping_ratio
 
 
 @claim(sentence="re_k_peak", chapter="wfe",

@@ -34,7 +34,7 @@ from .readings import READINGS, Reading
 
 __all__ = ["NEAR_FIELD", "BASAL_WINDOW", "MM", "near_field_decay", "departure", "peak_place",
            "peak_level",
-           "wkb_departure", "wave2_takeover", "takeover_below_peak", "damping_threshold",
+           "wkb_departure", "wave2_takeover", "takeover_below_peak",
            "added_mass_grid", "added_mass_eq8", "added_mass_exact_3d", "largest_re_k",
            "elements_per_wavelength", "backward_level", "ReadingsMatrix", "readings_matrix",
            "ReKConvergence", "re_k_convergence", "median_level_difference", "launch_offsets",
@@ -134,17 +134,6 @@ def takeover_below_peak(study, case="fe_reading") -> float:
     x = wave2_takeover(study, case) * MM
     level = 20 * np.log10(np.abs(r.v_bm))
     return float(fe.peak(r.x, r.v_bm)[1] - np.interp(x, r.x, level))
-
-
-def damping_threshold(study, case="fe_reading", mesh: Mesh | None = None) -> float:
-    """The damping ratio above which wave 1's apical Im k is less negative than wave 2's.
-
-    Where the slow wave and wave 2 merge (:meth:`cochlea.paper.study.Study.exceptional_point`):
-    the tracked waves swap partners there. It equals the bisection on the tracked waves'
-    apical gap (:meth:`cochlea.paper.study.Study.damping_threshold`) within that bisection's
-    bracket (a test, and the WFE chapter, check it).
-    """
-    return study.exceptional_point(case, mesh).damping_ratio
 
 
 def added_mass_grid(study, chambers: int = 2, mesh: Mesh | None = None) -> float:
@@ -322,7 +311,7 @@ def _rows():
          lambda s, r: wkb_departure(s, r, 6.0, normalised=True)),
         ("wave 2 first exceeds wave 1", "mm", "peak_22", wave2_takeover),
         ("FE level there below the peak", "dB", None, takeover_below_peak),
-        ("damping threshold", "", "zeta", damping_threshold),
+        ("damping threshold", "", "zeta", lambda s, r: s.exceptional_point(r).damping_ratio),
         ("grid added mass", "kg/m²", None, lambda s, r: added_mass_grid(s, r.chambers)),
         ("Eq. (8) added mass", "kg/m²", "added_mass", lambda s, r: added_mass_eq8(r.chambers)),
         ("exact 3D added mass", "kg/m²", None, lambda s, r: added_mass_exact_3d(r.chambers)),

@@ -195,33 +195,33 @@ class Study:
         return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), 0))
 
     def damping_threshold(self, case="fe_reading", method: str = "wfe",
-                          mesh: Mesh | None = None, bracket=None) -> float:
-        """The damping ratio at which wave 1's apical Im k crosses wave 2's (bisection).
+                          mesh: Mesh | None = None, bracket=None) -> thresholds.Bisection:
+        """The damping ratio at which wave 1's apical Im k crosses wave 2's, a
+        :class:`~cochlea.studies.thresholds.Bisection` (its ``value`` the ratio).
 
-        Bisection to a bracket of 0.002, within the paper's stated precision (0.14 to two
-        decimals); the starting ``bracket`` is by default [0.1, 0.3] for the WFE and
-        [0.05, 0.3] analytically (a narrower one, if it holds the sign change, costs fewer
-        WFE analyses; ``ValueError`` if it does not). The WFE evaluations go through this
-        study's cache (the case's own damping is not recomputed).
+        :func:`cochlea.studies.thresholds.damping_threshold` to a bracket of 0.002, within
+        the paper's stated precision (0.14 to two decimals); the starting ``bracket`` is by
+        default [0.1, 0.3] for the WFE and [0.05, 0.3] analytically (a narrower one, if it
+        holds the sign change, costs fewer WFE analyses; ``ValueError`` if it does not). The
+        WFE evaluations go through this study's cache (the case's own damping is not
+        recomputed).
         """
         kind = "analytic" if method == "analytic" else "fe"
         kind, reading = self.case(case, kind)
         key = ("zeta", kind, reading, method, mesh or self.mesh, bracket)
-        if method == "analytic":
-            return self._get(key, lambda: thresholds.damping_threshold(
-                self.model((kind, reading)), self.frequency, None, "analytic",
-                bracket=(0.05, 0.3), tol=2e-3).value)
-        if method != "wfe":
-            raise ValueError(f"method must be 'wfe' or 'analytic', got {method!r}")
-        own = self.model((kind, reading)).damping_ratio
+        model = self.model((kind, reading))
+        own = model.damping_ratio
 
-        def gap(zeta: float) -> float:
+        def analyse(m: BoxModel) -> wfe.Waves:
+            zeta = m.damping_ratio
             changes = {} if zeta == own else {"damping_ratio": zeta}
-            k = self.waves((kind, reading), mesh, **changes).k[-1]
-            return float(k[0].imag - k[1].imag)
+            return self.waves((kind, reading), mesh, **changes)
 
-        low, high = (0.1, 0.3) if bracket is None else bracket
-        return self._get(key, lambda: thresholds.bisect(gap, low, high, 2e-3).value)
+        if bracket is None:
+            bracket = (0.05, 0.3) if method == "analytic" else (0.1, 0.3)
+        return self._get(key, lambda: thresholds.damping_threshold(
+            model, self.frequency, mesh or self.mesh, method=method, bracket=bracket,
+            tol=2e-3, analyse=analyse))
 
     def exceptional_point(self, case="fe_reading", mesh: Mesh | None = None,
                           start=None) -> thresholds.ExceptionalPoint:
@@ -245,7 +245,7 @@ class Study:
         else:
             guess = start.guess()
         return self._get(key, lambda: thresholds.exceptional_point(
-            self.model((kind, reading)), self.frequency, mesh or self.mesh, guess))
+            self.model((kind, reading)), self.frequency, mesh or self.mesh, guess=guess))
 
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:
         """The two forward roots of Eq. (9) followed continuously, ``(len(x), 2)``."""

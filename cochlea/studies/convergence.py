@@ -148,7 +148,7 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
     for mesh in meshes:
         res = fe.solve(model, frequency, mesh)
         peaks.append(fe.peak(res.x, res.v_bm))
-        ep = thresholds.exceptional_point(model, frequency, mesh, start)
+        ep = thresholds.exceptional_point(model, frequency, mesh, guess=start)
         zeta.append(ep.damping_ratio)
         start = ep.guess()
     values = {"peak_place": np.array([p[0] for p in peaks]),

@@ -50,7 +50,7 @@ class Bisection:
         return 0.5 * (self.low + self.high)
 
 
-def bisect(g: Callable[[float], float], low: float, high: float, tol: float,
+def bisect(g: Callable[[float], float], low: float, high: float, *, tol: float,
            max_iter: int = 60) -> Bisection:
     """Bisect for the sign change of ``g`` on ``[low, high]`` (``g`` may jump there).
 
@@ -61,16 +61,16 @@ def bisect(g: Callable[[float], float], low: float, high: float, tol: float,
     low, high : float
         The bracket, ``low < high``, finite.
     tol : float
-        Width of the final bracket, ``> 0``.
+        Width of the final bracket, ``> 0``; no default, as it depends on the scale of ``x``.
     max_iter : int
         At most this many halvings; ``RuntimeError`` if the bracket is still wider than
         ``tol`` then.
 
     Examples
     --------
-    >>> round(bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-6).value, 6)
+    >>> round(bisect(lambda x: x - 0.3, 0.0, 1.0, tol=1e-6).value, 6)
     0.3
-    >>> bisect(lambda x: x - 0.3, 0.0, 1.0, 1e-6, max_iter=3)
+    >>> bisect(lambda x: x - 0.3, 0.0, 1.0, tol=1e-6, max_iter=3)
     Traceback (most recent call last):
     ...
     RuntimeError: bisect: the bracket [0.25, 0.375] is still wider than tol=1e-06 after ...
@@ -109,13 +109,16 @@ def bisect(g: Callable[[float], float], low: float, high: float, tol: float,
                        f"after max_iter={max_iter} halvings")
 
 
-def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
-               method: str = "wfe") -> float:
+def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
+               method: str = "wfe", analyse: Callable | None = None) -> float:
     """``Im k_1 - Im k_2`` at the apex (last segment / ``x = L``), rad/m.
 
     Positive when the tracked slow wave (wave 1) is less attenuated apically than wave 2,
     as in the paper's analytic Fig. 2; negative as in its WFE Fig. 5. ``method``:
-    ``"wfe"`` (``mesh`` is used) or ``"analytic"`` (``mesh`` is ignored).
+    ``"wfe"`` (``mesh`` is used) or ``"analytic"`` (``mesh`` is ignored). ``analyse``: for
+    ``"wfe"``, a function ``analyse(model) -> Waves`` that stands for
+    ``wfe.analyse(model, frequency, mesh)`` (a :class:`~cochlea.paper.study.Study` passes
+    its cached waves).
 
     Examples
     --------
@@ -129,7 +132,7 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
     check_instance("model", model, BoxModel)
     check_frequency(frequency)
     if method == "wfe":
-        k = wfe.analyse(model, frequency, mesh).k[-1]
+        k = (wfe.analyse(model, frequency, mesh) if analyse is None else analyse(model)).k[-1]
     elif method == "analytic":
         k = dispersion.wavenumbers_3d(model, [model.length], frequency)[0]
     else:
@@ -138,8 +141,9 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
 
 
 @limit_threads
-def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | None = None,
-                      method: str = "wfe", bracket=(0.05, 0.3), tol: float = 2e-3) -> Bisection:
+def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | None = None, *,
+                      method: str = "wfe", bracket=(0.05, 0.3), tol: float = 2e-3,
+                      analyse: Callable | None = None) -> Bisection:
     """The damping ratio at which wave 1's apical ``Im k`` crosses wave 2's, by bisection.
 
     Parameters
@@ -156,6 +160,9 @@ def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | N
         Damping ratios between which the sign of :func:`apical_gap` changes.
     tol : float
         Width of the final bracket, ``> 0``.
+    analyse : callable, optional
+        For ``method="wfe"``: ``analyse(model) -> Waves`` in place of
+        ``wfe.analyse(model, frequency, mesh)`` (as :func:`apical_gap`'s).
 
     Examples
     --------
@@ -177,9 +184,10 @@ def damping_threshold(model: BoxModel, frequency: float = 1000.0, mesh: Mesh | N
         raise ValueError(f"bracket must have low < high, got {tuple(bracket)!r}")
     check_real("tol", tol, 0.0, open_low=True)
     def g(zeta: float) -> float:
-        return apical_gap(model.replace(damping_ratio=zeta), frequency, mesh, method)
+        return apical_gap(model.replace(damping_ratio=zeta), frequency, mesh, method=method,
+                          analyse=analyse)
 
-    return bisect(g, bracket[0], bracket[1], tol)
+    return bisect(g, bracket[0], bracket[1], tol=tol)
 
 
 @dataclass(frozen=True)
@@ -237,7 +245,7 @@ def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float,
 
 
 @limit_threads
-def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = None,
+def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
                       guess: tuple[float, float, complex, complex] | None = None,
                       ) -> ExceptionalPoint:
     """The place and damping at which the slow wave and wave 2 merge (one segment).
