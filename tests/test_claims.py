@@ -78,15 +78,15 @@ def test_the_registry_lists_the_claims_section_by_section():
     ("exact", "90", (90.0, 90.0)),
 ])
 def test_interval_policy(wording, number, expected):
-    assert claims.interval(wording, number) == pytest.approx(expected)
+    assert claims.interval(wording, number=number) == pytest.approx(expected)
 
 
 def test_interval_policy_order_and_range():
-    lo, hi = claims.interval("of order", "−1")
+    lo, hi = claims.interval("of order", number="−1")
     assert lo == pytest.approx(-math.sqrt(10)) and hi == pytest.approx(-1 / math.sqrt(10))
-    assert claims.interval("range", "10", "20") == (10.0, 20.0)
+    assert claims.interval("range", number="10", upper="20") == (10.0, 20.0)
     with pytest.raises(ValueError, match="unknown wording"):
-        claims.interval("roughly", "3")
+        claims.interval("roughly", number="3")
 
 
 def test_claims_quoting_one_sentence_share_its_interval():
@@ -125,15 +125,15 @@ def study():
 
 def test_outcome_status_and_drift(monkeypatch, study):
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 4.1))
-    assert claims.check("fake", study).status == "reproduced"
+    assert claims.check(study, "fake").status == "reproduced"
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 5.0))
     with pytest.raises(claims.ReproductionDrift, match="expected: REPRODUCED"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
     # a claim stated as not reproduced drifts if it starts to hold
     monkeypatch.setitem(claims.CLAIMS, "fake",
                         _fake(lambda s, r: 4.1, expected="not reproduced"))
     with pytest.raises(claims.ReproductionDrift, match="expected: NOT REPRODUCED"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
@@ -141,7 +141,7 @@ def test_non_finite_value_raises(monkeypatch, study, value):
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: value,
                                                      expected="not reproduced"))
     with pytest.raises(claims.ClaimError, match="non-finite value"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
 
 
 def test_the_registry_checks_the_reading_actually_used(monkeypatch, study):
@@ -149,17 +149,17 @@ def test_the_registry_checks_the_reading_actually_used(monkeypatch, study):
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
         lambda s, r: s.model(FIGURES).effective_height / 1e-3))
     with pytest.raises(claims.ClaimError, match="declares the reading"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
     # declared the figures' reading, computed literally
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
         lambda s, r: s.model(("analytic", LITERAL)).effective_height / 1e-3,
         reading=FIGURES, expected="reading"))
     with pytest.raises(claims.ClaimError, match="declares the reading"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
     # declared and used alike
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(
         lambda s, r: s.model(r).effective_height / 1e-3, reading=FIGURES, expected="reading"))
-    assert claims.check("fake", study).status == "reading"
+    assert claims.check(study, "fake").status == "reading"
 
 
 def test_a_key_is_declared_once():
@@ -177,7 +177,7 @@ def test_key_suffix_names_the_reading():
 
 def test_unknown_claim(study):
     with pytest.raises(KeyError, match="no claim"):
-        claims.check("no_such_claim", study)
+        claims.check(study, "no_such_claim")
 
 
 def test_report_and_display(monkeypatch, study):
@@ -209,14 +209,14 @@ def _prediction(compute, **changes) -> claims.Claim:
 
 def test_a_prediction_holds_or_fails_never_reproduced(monkeypatch, study):
     monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 3.0))
-    out = claims.check("fake", study)
+    out = claims.check(study, "fake")
     assert out.status == "prediction holds" and "+ the BM joined along x" in str(out)
     monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 1.0,
                                                            expected="prediction fails"))
-    assert claims.check("fake", study).status == "prediction fails"
+    assert claims.check(study, "fake").status == "prediction fails"
     monkeypatch.setitem(claims.CLAIMS, "fake", _prediction(lambda s, r: 1.0))
     with pytest.raises(claims.ReproductionDrift, match="expected: PREDICTION HOLDS"):
-        claims.check("fake", study)
+        claims.check(study, "fake")
 
 
 @pytest.mark.parametrize("changes, pattern", [
@@ -256,11 +256,11 @@ def test_reading_only_leaves_out_claims_whose_literal_twin_holds(monkeypatch, st
                   reading=FIGURES, expected="reading")
     monkeypatch.setitem(claims.CLAIMS, "fake", literal)
     monkeypatch.setitem(claims.CLAIMS, "fake@figures", other)
-    both = claims.check_all(study, ["fake", "fake@figures"])
+    both = claims.show(study, "fake", "fake@figures")
     assert [o.status for o in both] == ["reproduced", "reading"]
     assert claims.reading_only(both) == []                  # the literal twin holds too
-    alone = claims.check_all(study, ["fake@figures"])
+    alone = claims.show(study, "fake@figures")
     assert [o.claim.key for o in claims.reading_only(alone)] == ["fake@figures"]
     monkeypatch.setitem(claims.CLAIMS, "fake", _fake(lambda s, r: 5.0,
                                                      expected="not reproduced"))
-    assert len(claims.reading_only(claims.check_all(study, ["fake", "fake@figures"]))) == 1
+    assert len(claims.reading_only(claims.show(study, "fake", "fake@figures"))) == 1

@@ -103,9 +103,9 @@ def test_bad_quantity_arguments(call, match):
 
 def test_claims_reject_bad_input():
     with pytest.raises(TypeError, match="study must be a cochlea.Study"):
-        claims.check("h", None)
+        claims.check(None, "h")
     with pytest.raises(ValueError, match="number must be a number"):
-        claims.interval("about", "twenty")
+        claims.interval("about", number="twenty")
 
 
 def test_near_field_justifies_comparisons_from_1_mm():

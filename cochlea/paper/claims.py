@@ -56,7 +56,7 @@ from .sentences import Sentence as Sentence
 from .sentences import interval as interval
 from .study import Study
 
-__all__ = ["Outcome", "Outcomes", "ReproductionDrift", "ClaimError", "check", "check_all",
+__all__ = ["Outcome", "Outcomes", "ReproductionDrift", "ClaimError", "check",
            "show", "counts", "reading_only"]
 
 # The claim modules, in the order they enter their claims in the registry (the report's).
@@ -160,7 +160,7 @@ class Outcomes(list):
         p.text(str(self))
 
 
-def check(key: str, study: Study) -> Outcome:
+def check(study: Study, key: str) -> Outcome:
     """Compute a claim, compare it with the paper, and raise if the outcome drifted.
 
     Raises
@@ -174,10 +174,10 @@ def check(key: str, study: Study) -> Outcome:
     ReproductionDrift
         If the status differs from the claim's ``expected``.
     """
-    if key not in CLAIMS:
-        raise KeyError(f"no claim {key!r}; known: {', '.join(CLAIMS)}")
     if not isinstance(study, Study):
         raise TypeError(f"study must be a cochlea.Study, got {type(study).__name__}")
+    if key not in CLAIMS:
+        raise KeyError(f"no claim {key!r}; known: {', '.join(CLAIMS)}")
     c = CLAIMS[key]
     with study.recording() as used:
         value = float(c.compute(study, c.reading))
@@ -196,14 +196,10 @@ def check(key: str, study: Study) -> Outcome:
     return out
 
 
-def check_all(study: Study, keys=None) -> Outcomes:
-    """:func:`check` every claim (or ``keys``), in the registry's order."""
-    return Outcomes(check(k, study) for k in (keys or CLAIMS))
-
-
 def show(study: Study, *keys: str) -> Outcomes:
-    """:func:`check` the claims ``keys``; in a notebook the result shows as a table."""
-    return check_all(study, list(keys))
+    """:func:`check` the claims ``keys`` (every claim, in the registry's order, if none); in a
+    notebook the result shows as a table."""
+    return Outcomes(check(study, k) for k in (keys or CLAIMS))
 
 
 def reading_only(outcomes) -> list[Outcome]:

@@ -43,7 +43,7 @@ def _unit(number: str) -> float:
     return float(Decimal(10) ** place)
 
 
-def interval(wording: str, number: str = "", upper: str = "") -> tuple[float, float]:
+def interval(wording: str, *, number: str, upper: str = "") -> tuple[float, float]:
     """The interval of values that reproduce a stated number (the policy above).
 
     Parameters
@@ -148,7 +148,7 @@ def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=Non
         accept, reason = CRITERIA[wording]
         why = why or f"'{wording}': {reason}"
     else:
-        accept = interval(wording, number, upper)
+        accept = interval(wording, number=number, upper=upper)
         why = why or {"bare": "as stated: what rounds to it (±½ unit of its last digit)",
                       "about": "'about': ±1 unit of its last significant digit",
                       "of order": "'of order': the same order of magnitude (×/÷ √10)",
@@ -158,7 +158,7 @@ def _s(*, key, where, quote, stated, unit, wording, number="", upper="", why=Non
     return Sentence(key, where, quote, stated, unit, accept, why, prediction)
 
 
-_ADDED = interval("about", "0.27")
+_ADDED = interval("about", number="0.27")
 SENTENCES: dict[str, Sentence] = {s.key: s for s in [
     _s(
         key="h",
