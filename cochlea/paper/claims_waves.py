@@ -77,7 +77,7 @@ def _fluid_sign_changes(study, reading):
 def _wave5_bending(study, reading):
     w = study.waves(reading)
     col = wfe.select_waves(w)[4]
-    frac = wfe.radial_bending_fraction(w, 2)[:, col]
+    frac = wfe.radial_bending_fraction(w, order=2)[:, col]
     return float(frac[int(np.argmax(w.k[:, col].real))])
 
 
@@ -96,7 +96,7 @@ def _apical_ratio(study, reading):
                "zeta@figures": "not reproduced",
                "zeta@1ch-added": "reading"})
 def _damping_threshold(study, reading):
-    return q.damping_threshold(study, reading)
+    return study.exceptional_point(reading).damping_ratio
 
 
 @claim(sentence="re_k_peak", chapter="wfe",
