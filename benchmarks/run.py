@@ -161,7 +161,7 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
 
 
 def two_chambers(repeat: int = 5) -> dict[str, dict]:
-    """Both chambers on the paper's grid (issue 13's targets: FE <= 0.3 s, WFE <= 3 s).
+    """Both chambers on the paper's grid (targets: FE <= 0.3 s, WFE <= 3 s).
 
     Equal chambers use the exact split into symmetric and antisymmetric fields; the
     unequal case (H_ST = H / 2) eliminates and analyses all ``2 n_face`` pressures a face.
