@@ -42,18 +42,18 @@ def test_analytic_added_masses_halve():
 def test_eq9_residual_of_one_chamber_roots():
     model = BoxModel(chambers=1)
     x = np.linspace(0.0, model.length, 301)
-    k = dispersion.wavenumbers_3d(model, x, 1000.0)
-    assert dispersion.eq9_residual(model, x, 1000.0, k).max() < 1e-12   # round-off
+    k = dispersion.wavenumbers_3d(model, 1000.0, x)
+    assert dispersion.eq9_residual(model, 1000.0, x, k).max() < 1e-12   # round-off
     # and they are not the two-chamber roots (Eq. 9's 2 i w rho became i w rho)
-    k2 = dispersion.wavenumbers_3d(BoxModel(), x, 1000.0)
+    k2 = dispersion.wavenumbers_3d(BoxModel(), 1000.0, x)
     assert np.abs(k - k2).max() > 0.1 * np.abs(k2).max()
 
 
 def test_1d_root_scales_with_the_chamber_count():
     # Eq. (7): k^2 = -c i w rho / (h Z_BM), so k(1 chamber) = k(2 chambers) / sqrt(2)
     x = np.linspace(0.0, 35e-3, 11)
-    k1 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3, chambers=1), x, 1000.0)
-    k2 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3), x, 1000.0)
+    k1 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3, chambers=1), 1000.0, x)
+    k2 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3), 1000.0, x)
     np.testing.assert_allclose(k1, k2 / math.sqrt(2), rtol=1e-14)
 
 

@@ -16,9 +16,9 @@ MODEL_IDS = ["literal", "stiffness_mass=0.3"]
 @pytest.mark.parametrize("frequency", [1e3, 4e3])
 def test_eq9_residual(model, frequency):
     x = np.linspace(0, model.length, 200)
-    k = dispersion.wavenumbers_3d(model, x, frequency)
+    k = dispersion.wavenumbers_3d(model, frequency, x)
     assert k.shape == (200, 2)
-    res = dispersion.eq9_residual(model, x, frequency, k)
+    res = dispersion.eq9_residual(model, frequency, x, k)
     # Residual normalised by the sum of the terms' magnitudes: round-off of the stable
     # quadratic formula (observed ~3e-16).
     assert res.max() < 1e-10
@@ -31,8 +31,8 @@ def test_forward_roots_decay(model, frequency):
     x = np.linspace(0, model.length, 301)
     # Passive model: a forward wave exp(-ikx) cannot grow, Im k <= 0 (exactly, by the branch
     # choice of _forward; no tolerance).
-    assert np.all(dispersion.wavenumbers_3d(model, x, frequency).imag <= 0)
-    assert np.all(dispersion.wavenumber_1d(model, x, frequency).imag <= 0)
+    assert np.all(dispersion.wavenumbers_3d(model, frequency, x).imag <= 0)
+    assert np.all(dispersion.wavenumber_1d(model, frequency, x).imag <= 0)
 
 
 @pytest.mark.parametrize("frequency", [1e3, 4e3])
@@ -40,8 +40,8 @@ def test_small_a_b_limit_is_1d(frequency):
     # a = b -> 0: Eq. 8 -> Eq. 6, the slow root of Eq. 9 -> Eq. 7.
     m = BoxModel(a=1e-16, b=1e-16)
     x = np.linspace(0, m.length, 200)
-    k3 = dispersion.wavenumbers_3d(m, x, frequency)[:, 0]
-    k1 = dispersion.wavenumber_1d(m, x, frequency)
+    k3 = dispersion.wavenumbers_3d(m, frequency, x)[:, 0]
+    k1 = dispersion.wavenumber_1d(m, frequency, x)
     # The correction to the slow root is O((a - b) k^2) = 0 here, and O(b k^2) <= 1e-16 *
     # (3e4)^2 ~ 1e-7 otherwise: 1e-6 bounds it.
     np.testing.assert_allclose(k3, k1, rtol=1e-6)
@@ -49,14 +49,14 @@ def test_small_a_b_limit_is_1d(frequency):
 
 def test_b_zero_rejected_by_3d():
     with pytest.raises(ValueError, match=r"b must be > 0 for the 3D dispersion"):
-        dispersion.wavenumbers_3d(BoxModel(b=0.0), [0.0], 1e3)
+        dispersion.wavenumbers_3d(BoxModel(b=0.0), 1e3, [0.0])
 
 
 @pytest.mark.parametrize("model", MODELS, ids=MODEL_IDS)
 @pytest.mark.parametrize("frequency", [1e3, 4e3])
 def test_tracking_is_continuous(model, frequency):
     x = np.linspace(0, model.length, 20001)  # step 1.75 um
-    k = dispersion.wavenumbers_3d(model, x, frequency)
+    k = dispersion.wavenumbers_3d(model, frequency, x)
     dk = np.abs(np.diff(k, axis=0))
     # A smooth root changes by |dk/dx| * 1.75 um per step; a swap between the two roots
     # would jump by |k1 - k2|, comparable to max |k|. Observed max |dk| / max |k| ~ 1.3e-3
@@ -68,15 +68,15 @@ def test_tracking_is_continuous(model, frequency):
 @pytest.mark.parametrize("model", MODELS, ids=MODEL_IDS)
 @pytest.mark.parametrize("frequency", [1e3, 4e3])
 def test_tracking_independent_of_grid(model, frequency):
-    coarse = dispersion.wavenumbers_3d(model, [30e-3], frequency, n_track=401)
-    fine = dispersion.wavenumbers_3d(model, [30e-3], frequency, n_track=40001)
+    coarse = dispersion.wavenumbers_3d(model, frequency, [30e-3], n_track=401)
+    fine = dispersion.wavenumbers_3d(model, frequency, [30e-3], n_track=40001)
     # Same roots at the same x; only the ordering could differ: equal to round-off.
     np.testing.assert_allclose(coarse, fine, rtol=1e-12)
 
 
 def test_wave2_at_base_is_fluid_mode():
     m = BoxModel()
-    k2 = dispersion.wavenumbers_3d(m, [0.0], 1e3)[0, 1]
+    k2 = dispersion.wavenumbers_3d(m, 1e3, [0.0])[0, 1]
     rigid = -1j / math.sqrt(m.b)  # Eq. 14 with V = 0: k = -i / sqrt(b)
     # Paper: decay length ~ 0.1 mm. The deviation comes from the BM coupling (observed 1.1 %
     # at 1 kHz); bound 2 %.
@@ -98,7 +98,7 @@ def test_high_frequency_limit_value():
 
 def test_high_frequency_limit_apex_1khz():
     m = BoxModel(bm_mass=0.3)
-    k = dispersion.wavenumber_1d(m, [34e-3], 1e3)[0]
+    k = dispersion.wavenumber_1d(m, 1e3, [34e-3])[0]
     khf = dispersion.wavenumber_high_frequency(m)
     # At 34 mm and 1 kHz, w_n / w = 20 e^{-34/7} = 0.155: Z_BM / (i w m0) = 1 - (w_n/w)^2
     # - 2 i zeta w_n / w = 1 - 0.024 - 0.031 i, so k = k_hf (Z_BM / i w m0)^{-1/2} differs by
@@ -110,7 +110,7 @@ def test_high_frequency_limit_approached():
     m = BoxModel(bm_mass=0.3)
     khf = dispersion.wavenumber_high_frequency(m)
     freqs = [20e3, 50e3, 200e3, 2e6]
-    err = [abs(dispersion.wavenumber_1d(m, [20e-3], f)[0] / khf - 1) for f in freqs]
+    err = [abs(dispersion.wavenumber_1d(m, f, [20e-3])[0] / khf - 1) for f in freqs]
     # The mass term dominates more and more as w grows: strictly decreasing error. To first
     # order k / k_hf - 1 = (w_n/w)^2 / 2 + i zeta w_n / w; the damping part dominates
     # (w_n(20 mm) = 2 pi 1.15 kHz), and 2 zeta w_n / w bounds the error with a factor ~2.
@@ -124,8 +124,8 @@ def test_wave1_close_to_1d_basal():
     m3 = BoxModel(stiffness_mass=0.3)
     m1 = BoxModel(bm_mass=0.3)
     x = np.linspace(0, 18e-3, 181)
-    k3 = dispersion.wavenumbers_3d(m3, x, 1e3)[:, 0]
-    k1 = dispersion.wavenumber_1d(m1, x, 1e3)
+    k3 = dispersion.wavenumbers_3d(m3, 1e3, x)[:, 0]
+    k1 = dispersion.wavenumber_1d(m1, 1e3, x)
     # Paper (Sec. II): wave 1 "is similar to" the 1D wave for x < ~20 mm. There |k|^2 (a - b)
     # < 0.6 and the long-wave limit of Eq. 8 holds; observed max deviation 1.2 % (at 18 mm).
     np.testing.assert_array_less(np.abs(k3 / k1 - 1), 0.05)
@@ -135,9 +135,9 @@ def test_wave1_close_to_1d_basal():
 def test_bad_frequency(frequency):
     m = BoxModel()
     with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
-        dispersion.wavenumber_1d(m, [0.0], frequency)
+        dispersion.wavenumber_1d(m, frequency, [0.0])
     with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
-        dispersion.wavenumbers_3d(m, [0.0], frequency)
+        dispersion.wavenumbers_3d(m, frequency, [0.0])
 
 
 @pytest.mark.parametrize("x", [[-1e-3], [36e-3], [0.0, float("nan")], [float("inf")]])
@@ -145,13 +145,13 @@ def test_bad_positions(x):
     m = BoxModel()
     pattern = r"x must (lie in \[0, 0\.035\] m|be finite)"
     with pytest.raises(ValueError, match=pattern):
-        dispersion.wavenumber_1d(m, x, 1e3)
+        dispersion.wavenumber_1d(m, 1e3, x)
     with pytest.raises(ValueError, match=pattern):
-        dispersion.wavenumbers_3d(m, x, 1e3)
+        dispersion.wavenumbers_3d(m, 1e3, x)
     with pytest.raises(ValueError, match=pattern):
-        dispersion.quartic_roots(m, x, 1e3)
+        dispersion.quartic_roots(m, 1e3, x)
     with pytest.raises(ValueError, match=pattern):
-        dispersion.eq9_residual(m, x, 1e3, np.ones((len(x), 2)))
+        dispersion.eq9_residual(m, 1e3, x, np.ones((len(x), 2)))
 
 
 M = BoxModel()
@@ -168,21 +168,21 @@ M = BoxModel()
     (lambda: dispersion.fluid_impedance_3d(M, 1e3, -1.0), ValueError,
      r"frequency must be finite and > 0 Hz"),
     (lambda: dispersion.fluid_impedance_3d(M, 0.0, 1e3), ValueError, r"k must be non-zero"),
-    (lambda: dispersion.wavenumber_1d("model", [0.0], 1e3), TypeError,
+    (lambda: dispersion.wavenumber_1d("model", 1e3, [0.0]), TypeError,
      r"model must be a BoxModel, got str"),
-    (lambda: dispersion.wavenumber_1d(M, [0.0], True), TypeError,
+    (lambda: dispersion.wavenumber_1d(M, True, [0.0]), TypeError,
      r"frequency must be a real number in Hz, got bool"),
     (lambda: dispersion.wavenumber_high_frequency(1.0), TypeError,
      r"model must be a BoxModel, got float"),
-    (lambda: dispersion.quartic_roots(M, [0.0], "1e3"), TypeError,
+    (lambda: dispersion.quartic_roots(M, "1e3", [0.0]), TypeError,
      r"frequency must be a real number in Hz, got str"),
-    (lambda: dispersion.wavenumbers_3d(M, [0.0], 1e3, n_track=1), ValueError,
+    (lambda: dispersion.wavenumbers_3d(M, 1e3, [0.0], n_track=1), ValueError,
      r"n_track must be an integer >= 2, got 1"),
-    (lambda: dispersion.wavenumbers_3d(M, [0.0], 1e3, n_track=400.5), TypeError,
+    (lambda: dispersion.wavenumbers_3d(M, 1e3, [0.0], n_track=400.5), TypeError,
      r"n_track must be an integer, got float"),
-    (lambda: dispersion.eq9_residual(M, [0.0, 1e-3], 1e3, np.ones((3, 2))), ValueError,
+    (lambda: dispersion.eq9_residual(M, 1e3, [0.0, 1e-3], np.ones((3, 2))), ValueError,
      r"k must have len\(x\) = 2 rows"),
-    (lambda: dispersion.eq9_residual(M, [0.0], 1e3, [np.inf]), ValueError,
+    (lambda: dispersion.eq9_residual(M, 1e3, [0.0], [np.inf]), ValueError,
      r"k must be finite"),
     (lambda: dispersion.added_mass_exact(M, n_terms=0), ValueError,
      r"n_terms must be an integer >= 1, got 0"),

@@ -32,7 +32,7 @@ def test_active_waves_solve_eq9_with_the_active_impedance():
         warnings.simplefilter("ignore", partition.UnstableWarning)
         c = predictions.active_change(m, 1000.0, 0.2, np.linspace(0, 15e-3, 31))
         residual = dispersion.eq9_residual(m.replace(partition=partition.Zweig(0.2)),
-                                           c.x, 1000.0, c.active)
+                                           1000.0, c.x, c.active)
     assert np.abs(residual).max() < 1e-9
 
 

@@ -92,11 +92,11 @@ def test_bm_impedance_eq10(stiffness_mass):
     f = 1000.0
     w = 2 * math.pi * f
     z = 1j * w * m.bm_mass + m.stiffness(x) / (1j * w) + m.damping(x)
-    np.testing.assert_allclose(m.bm_impedance(x, f), z, rtol=ROUNDOFF)  # round-off
+    np.testing.assert_allclose(m.bm_impedance(f, x), z, rtol=ROUNDOFF)  # round-off
     # At the natural-frequency place the reactance vanishes (sqrt(s/m0) = w) and Z = r.
     if stiffness_mass is None:
         xc = m.characteristic_place(f)
-        zc = m.bm_impedance([xc], f)[0]
+        zc = m.bm_impedance(f, [xc])[0]
         assert abs(zc.imag) < 1e-9 * abs(w * m.bm_mass)  # round-off in the cancellation
         assert zc.real == pytest.approx(float(m.damping(xc)), rel=ROUNDOFF)
 
@@ -124,7 +124,7 @@ def test_bm_wider_than_chamber_raises():
 @pytest.mark.parametrize("frequency", [0.0, -1.0, float("nan")])
 def test_bm_impedance_bad_frequency(frequency):
     with pytest.raises(ValueError, match=r"frequency must be finite and > 0 Hz"):
-        BoxModel().bm_impedance([0.0, 1e-3], frequency)
+        BoxModel().bm_impedance(frequency, [0.0, 1e-3])
 
 
 def test_replace_revalidates():
@@ -164,8 +164,8 @@ def test_field_not_finite_raises(field):
     (lambda: BoxModel().stiffness([0.0, 0.04]), ValueError, r"x must lie in \[0, 0\.035\] m"),
     (lambda: BoxModel().damping(-1e-3), ValueError, r"x must lie in \[0, 0\.035\] m"),
     (lambda: BoxModel().natural_frequency("x"), TypeError, r"x must be a real array, got str"),
-    (lambda: BoxModel().bm_impedance([np.nan], 1e3), ValueError, r"x must be finite"),
-    (lambda: BoxModel().bm_impedance([0.0], "1e3"), TypeError,
+    (lambda: BoxModel().bm_impedance(1e3, [np.nan]), ValueError, r"x must be finite"),
+    (lambda: BoxModel().bm_impedance("1e3", [0.0]), TypeError,
      r"frequency must be a real number in Hz, got str"),
     (lambda: BoxModel().characteristic_place(30e3), ValueError,
      r"frequency must lie within the natural-frequency map, \[134\.759, 20000\] Hz"),

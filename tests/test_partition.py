@@ -38,13 +38,13 @@ class PlateImpedance(partition.Partition):
     def active(self):
         return self.inner.active
 
-    def impedance(self, model, x, frequency):
+    def impedance(self, model, frequency, x):
         omega = 2 * math.pi * frequency
         return (1j * omega * model.bm_mass
-                + self.inner.plate_stiffness(model, x, frequency) / (1j * omega))
+                + self.inner.plate_stiffness(model, frequency, x) / (1j * omega))
 
-    def plate_stiffness(self, model, x, frequency):
-        return self.inner.plate_stiffness(model, x, frequency)
+    def plate_stiffness(self, model, frequency, x):
+        return self.inner.plate_stiffness(model, frequency, x)
 
 
 PASSIVE_LIMITS = [partition.Passive(), partition.Zweig(gain=0.0)]
@@ -68,10 +68,10 @@ def test_passive_limits_reproduce_wfe(paper_waves, part):
 def test_passive_limits_reproduce_dispersion_and_safe(part):
     m, x = BoxModel(), np.linspace(0.0, 35e-3, 71)
     mp = m.replace(partition=part)
-    np.testing.assert_array_equal(dispersion.wavenumbers_3d(mp, x, 1e3),
-                                  dispersion.wavenumbers_3d(m, x, 1e3))
-    np.testing.assert_array_equal(dispersion.wavenumber_1d(mp, x, 1e3),
-                                  dispersion.wavenumber_1d(m, x, 1e3))
+    np.testing.assert_array_equal(dispersion.wavenumbers_3d(mp, 1e3, x),
+                                  dispersion.wavenumbers_3d(m, 1e3, x))
+    np.testing.assert_array_equal(dispersion.wavenumber_1d(mp, 1e3, x),
+                                  dispersion.wavenumber_1d(m, 1e3, x))
     m1 = BoxModel(bm_mass=0.3)
     np.testing.assert_allclose(onedim.solve(m1.replace(partition=part), 1e3, x).v_bm,
                                onedim.solve(m1, 1e3, x).v_bm, rtol=1e-12)
@@ -102,7 +102,7 @@ def test_wfe_slow_wave_against_eq9_with_the_same_impedance():
             warnings.simplefilter("ignore", wfe.AliasingWarning)
             waves = wfe.analyse(fe_model.replace(partition=part), 1000.0, PAPER_MESH)
             k9 = dispersion.wavenumbers_3d(eq9_model.replace(partition=PlateImpedance(part)),
-                                           waves.x, 1000.0)[:, 0]
+                                           1000.0, waves.x)[:, 0]
         basal = waves.x <= 18e-3
         err = np.abs(waves.k[basal, 0] / k9[basal] - 1)
         assert err.max() < 1e-2, (gain, err.max())
@@ -121,8 +121,8 @@ def test_translation_symmetry_of_the_active_impedance():
     m = BoxModel(partition=partition.Zweig(gain=0.1))
     ell = m.length_scale * math.log(2)          # the place of half the natural frequency
     x = np.array([2e-3, 6e-3])
-    z1 = m.bm_impedance(x, 2000.0) / np.sqrt(m.stiffness(x))
-    z2 = m.bm_impedance(x + ell, 1000.0) / np.sqrt(m.stiffness(x + ell))
+    z1 = m.bm_impedance(2000.0, x) / np.sqrt(m.stiffness(x))
+    z2 = m.bm_impedance(1000.0, x + ell) / np.sqrt(m.stiffness(x + ell))
     # the mass term scales like the others (w m / sqrt(s) ~ f / f_n); round-off
     np.testing.assert_allclose(z1, z2, rtol=1e-12)
 
@@ -134,10 +134,10 @@ def test_passive_range_has_no_negative_resistance():
     x = np.linspace(0.0, 35e-3, 36)
     f = np.geomspace(20.0, 40e3, 400)
     below = m.replace(partition=partition.Zweig(gain=bound))
-    assert min(below.bm_impedance(x, fi).real.min() for fi in f) >= 0
+    assert min(below.bm_impedance(fi, x).real.min() for fi in f) >= 0
     above = m.replace(partition=partition.Zweig(gain=1.05 * bound))
     with pytest.warns(partition.UnstableWarning):
-        assert min(above.bm_impedance(x, fi).real.min() for fi in f) < 0
+        assert min(above.bm_impedance(fi, x).real.min() for fi in f) < 0
 
 
 @pytest.mark.parametrize("gain, err", [(-1.0, ValueError), (math.nan, ValueError),
@@ -158,7 +158,7 @@ def test_unstable_gain_warns_with_the_stable_range():
     with pytest.warns(partition.UnstableWarning, match=r"0 <= gain <= 0\.129"):
         segments.segment_stiffness(model, 1000.0, SMALL)
     with pytest.warns(partition.UnstableWarning, match="stable range"):
-        dispersion.wavenumbers_3d(model, [0.0], 1000.0)
+        dispersion.wavenumbers_3d(model, 1000.0, [0.0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")               # the passive range: silent
         segments.segment_stiffness(PAPER.replace(partition=partition.Zweig(gain=0.1)),

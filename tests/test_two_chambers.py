@@ -139,7 +139,7 @@ def test_slow_wave_against_the_long_wave_two_duct_model(frequency):
     errors = []
     for mesh in (LONG, Mesh(nx=1024, ny_bm=4, ny_rest=1, nz=1)):
         waves = chambers.analyse(tc, frequency, mesh)
-        _, k_slow = chambers.long_wave_wavenumbers(tc, waves.x, frequency, mesh)
+        _, k_slow = chambers.long_wave_wavenumbers(tc, frequency, waves.x, mesh=mesh)
         long = np.abs(k_slow) * tc.height_sv < 0.3
         assert long.sum() > 50
         errors.append(float(np.max(np.abs(waves.k[long, 0] - k_slow[long])
@@ -153,7 +153,7 @@ def test_slow_wave_pressures_on_the_two_sides():
     O((k H)^2) (at the base at 300 Hz, (kH)^2 ~ 1e-3)."""
     tc = chambers.TwoChamberModel(PAPER, height_st=0.5e-3)
     waves = chambers.analyse(tc, 300.0, LONG)
-    _, k_slow = chambers.long_wave_wavenumbers(tc, waves.x[:1], 300.0, LONG)
+    _, k_slow = chambers.long_wave_wavenumbers(tc, 300.0, waves.x[:1], mesh=LONG)
     ratio = waves.side_ratio()[0, 0]
     assert abs(ratio / (-2.0) - 1) < 2 * (abs(k_slow[0]) * tc.height_sv) ** 2
 
@@ -162,7 +162,7 @@ def test_long_wave_quadratic_roots():
     """The fast root is k0 exactly; for equal chambers the slow root is Eq. (7) plus k0^2."""
     tc = chambers.TwoChamberModel(PAPER)
     x = np.linspace(0, 30e-3, 7)
-    k_fast, k_slow = chambers.long_wave_wavenumbers(tc, x, 1000.0, LONG)
+    k_fast, k_slow = chambers.long_wave_wavenumbers(tc, 1000.0, x, mesh=LONG)
     omega = 2 * math.pi * 1000.0
     np.testing.assert_allclose(k_fast, omega / PAPER.sound_speed, rtol=1e-15)
     m_a = segments.added_mass(chambers.mirrored(tc), LONG)       # both chambers' near field

@@ -441,7 +441,7 @@ def _assemble(model: BoxModel, mesh: Mesh, frequency: float, x: np.ndarray,
     # A(n) = D(n)(1 + i eta) K - w^2 m0 M, solved by LU with partial pivoting (the slice's
     # in-vacuo eigenvalues span many decades when Delta << B / ny_bm, so a modal expansion
     # of A^-1 would lose the radial mode's accuracy)
-    alpha = plate_stiffness(model, x, frequency) / kappa_radial
+    alpha = plate_stiffness(model, frequency, x) / kappa_radial
     beta = omega**2 * model.bm_mass
     key = (mesh.spacing(model), model.bm_width, mesh.ny_bm)
     recovery = -model.chambers * _plate_solve(key, alpha, beta)

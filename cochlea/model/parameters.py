@@ -216,26 +216,26 @@ class BoxModel:
         """
         return np.sqrt(self.stiffness(x) / self.bm_mass)
 
-    def bm_impedance(self, x, frequency: float) -> np.ndarray:
+    def bm_impedance(self, frequency: float, x) -> np.ndarray:
         """BM impedance per area ``Z_BM = i w m_0 + s/(i w) + r``, Pa s/m (Eq. 10).
 
         Parameters
         ----------
-        x : array_like
-            Positions from the stapes, m, within ``[0, length]``.
         frequency : float
             Driving frequency, Hz.
+        x : array_like
+            Positions from the stapes, m, within ``[0, length]``.
 
         Examples
         --------
-        >>> z = BoxModel().bm_impedance([0.0, 10e-3], 1000.0)
+        >>> z = BoxModel().bm_impedance(1000.0, [0.0, 10e-3])
         >>> z.shape, bool(np.all(z.real > 0))
         ((2,), True)
 
         With a :attr:`partition`, its :meth:`~cochlea.model.partition.Partition.impedance`.
         """
         if self.partition is not None:
-            return self.partition.impedance(self, self._positions(x), frequency)
+            return self.partition.impedance(self, frequency, self._positions(x))
         omega = 2 * math.pi * check_frequency(frequency)
         x = self._positions(x)
         return 1j * omega * self.bm_mass + self.stiffness(x) / (1j * omega) + self.damping(x)

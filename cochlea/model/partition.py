@@ -34,10 +34,10 @@ Examples
 >>> import numpy as np
 >>> from cochlea import BoxModel, partition
 >>> m = BoxModel()
->>> z0 = partition.bm_impedance(m, [10e-3], 1000.0)
->>> bool(np.allclose(z0, m.bm_impedance([10e-3], 1000.0)))        # the default is passive
+>>> z0 = partition.bm_impedance(m, 1000.0, [10e-3])
+>>> bool(np.allclose(z0, m.bm_impedance(1000.0, [10e-3])))        # the default is passive
 True
->>> za = partition.bm_impedance(m.replace(partition=partition.Zweig(gain=0.1)), [10e-3], 1e3)
+>>> za = partition.bm_impedance(m.replace(partition=partition.Zweig(gain=0.1)), 1e3, [10e-3])
 >>> bool(za.real[0] != z0.real[0])
 True
 """
@@ -85,11 +85,11 @@ class Partition:
     #: True for a partition that can put power into the wave.
     active = False
 
-    def impedance(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def impedance(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """Point impedance ``Z_BM(x, w)`` per area, Pa s/m (Eq. 10 and its extensions)."""
         raise NotImplementedError
 
-    def plate_stiffness(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def plate_stiffness(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """Complex stiffness per area of the FE/SAFE plate's radial mode, Pa/m."""
         raise NotImplementedError
 
@@ -97,7 +97,7 @@ class Partition:
         """Warn (:class:`UnstableWarning`) if the model may be unstable in time."""
 
 
-def _passive_impedance(model: BoxModel, x, frequency: float) -> np.ndarray:
+def _passive_impedance(model: BoxModel, frequency: float, x) -> np.ndarray:
     omega = 2 * math.pi * check_frequency(frequency)
     return (1j * omega * model.bm_mass + model.stiffness(x) / (1j * omega)
             + model.damping(x))
@@ -114,15 +114,15 @@ class Passive(Partition):
     --------
     >>> from cochlea import BoxModel
     >>> m = BoxModel()
-    >>> bool(np.allclose(Passive().impedance(m, [0.0], 1e3), m.bm_impedance([0.0], 1e3)))
+    >>> bool(np.allclose(Passive().impedance(m, 1e3, [0.0]), m.bm_impedance(1e3, [0.0])))
     True
     """
 
-    def impedance(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def impedance(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """``i w m_0 + s/(i w) + r``, Pa s/m (Eq. 10); ``x`` in m, ``frequency`` in Hz."""
-        return _passive_impedance(check_instance("model", model, BoxModel), x, frequency)
+        return _passive_impedance(check_instance("model", model, BoxModel), frequency, x)
 
-    def plate_stiffness(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def plate_stiffness(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """``s(x) (1 + 2 i zeta_0)``, Pa/m (Eq. 12 with the plate's hysteretic damping)."""
         check_instance("model", model, BoxModel)
         check_frequency(frequency)
@@ -180,13 +180,13 @@ class Zweig(Partition):
         w_n = np.sqrt(model.stiffness(x) / model.effective_stiffness_mass)
         return 2 * math.pi * self.mu / w_n
 
-    def active_stiffness(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def active_stiffness(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """The feedback's stiffness per area ``s g rho exp(-i w tau)``, Pa/m.
 
         Examples
         --------
         >>> from cochlea import BoxModel
-        >>> bool(np.all(Zweig(gain=0.0).active_stiffness(BoxModel(), [0.0, 1e-2], 1e3) == 0))
+        >>> bool(np.all(Zweig(gain=0.0).active_stiffness(BoxModel(), 1e3, [0.0, 1e-2]) == 0))
         True
         """
         omega = 2 * math.pi * check_frequency(frequency)
@@ -234,20 +234,20 @@ class Zweig(Partition):
                 f"cochlea.statespace.stable_gain(model)); this frequency-domain answer may "
                 "not be a steady state", UnstableWarning, stacklevel=4)
 
-    def impedance(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def impedance(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """``i w m + r + (s/(i w))(1 + g rho exp(-i w tau))``, Pa s/m; ``x`` m, Hz."""
         check_instance("model", model, BoxModel)
         self.check_stable(model)
         omega = 2 * math.pi * check_frequency(frequency)
-        return (_passive_impedance(model, x, frequency)
-                + self.active_stiffness(model, x, frequency) / (1j * omega))
+        return (_passive_impedance(model, frequency, x)
+                + self.active_stiffness(model, frequency, x) / (1j * omega))
 
-    def plate_stiffness(self, model: BoxModel, x, frequency: float) -> np.ndarray:
+    def plate_stiffness(self, model: BoxModel, frequency: float, x) -> np.ndarray:
         """``s (1 + 2 i zeta_0) + s g rho exp(-i w tau)``, Pa/m."""
         check_instance("model", model, BoxModel)
         self.check_stable(model)
-        return (Passive().plate_stiffness(model, x, frequency)
-                + self.active_stiffness(model, x, frequency))
+        return (Passive().plate_stiffness(model, frequency, x)
+                + self.active_stiffness(model, frequency, x))
 
 
 def partition_of(model: BoxModel) -> Partition:
@@ -263,26 +263,26 @@ def partition_of(model: BoxModel) -> Partition:
     return Passive() if model.partition is None else model.partition
 
 
-def bm_impedance(model: BoxModel, x, frequency: float) -> np.ndarray:
+def bm_impedance(model: BoxModel, frequency: float, x) -> np.ndarray:
     """``Z_BM(x, w)`` of the model's partition, Pa s/m; ``x`` in m, ``frequency`` in Hz.
 
     Examples
     --------
     >>> from cochlea import BoxModel
-    >>> bm_impedance(BoxModel(), [0.0, 1e-2], 1e3).shape
+    >>> bm_impedance(BoxModel(), 1e3, [0.0, 1e-2]).shape
     (2,)
     """
-    return partition_of(model).impedance(model, x, frequency)
+    return partition_of(model).impedance(model, frequency, x)
 
 
-def plate_stiffness(model: BoxModel, x, frequency: float) -> np.ndarray:
+def plate_stiffness(model: BoxModel, frequency: float, x) -> np.ndarray:
     """The FE/SAFE plate's complex stiffness per area of the model's partition, Pa/m.
 
     Examples
     --------
     >>> from cochlea import BoxModel
     >>> m = BoxModel()
-    >>> bool(np.allclose(plate_stiffness(m, [0.0], 1e3), m.stiffness([0.0]) * (1 + 0.2j)))
+    >>> bool(np.allclose(plate_stiffness(m, 1e3, [0.0]), m.stiffness([0.0]) * (1 + 0.2j)))
     True
     """
-    return partition_of(model).plate_stiffness(model, x, frequency)
+    return partition_of(model).plate_stiffness(model, frequency, x)

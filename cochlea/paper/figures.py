@@ -48,7 +48,7 @@ def fig2_data(study: Study, case: str = "analytic_reading", order: str = "attenu
         k3 = np.take_along_axis(k3, np.argsort(-k3.imag, axis=1), axis=1)
     elif order != "continuous":
         raise ValueError(f"order must be 'attenuation' or 'continuous', got {order!r}")
-    return x, k3, dispersion.wavenumber_1d(study.model("one_d"), x, study.frequency)
+    return x, k3, dispersion.wavenumber_1d(study.model("one_d"), study.frequency, x)
 
 
 def fig5_data(study: Study, case: str = "fe_reading"):

@@ -154,8 +154,8 @@ def active_change(model: BoxModel, frequency: float, gain: float, x=None, *,
     tolerance = check_real("tolerance", tolerance, 0.0, open_low=True)
     x = (np.linspace(0.0, model.length, 801) if x is None
          else check_positions(x, model.length))
-    passive = dispersion.wavenumbers_3d(model, x, frequency)
-    active = dispersion.wavenumbers_3d(model.replace(partition=Zweig(gain)), x, frequency)
+    passive = dispersion.wavenumbers_3d(model, frequency, x)
+    active = dispersion.wavenumbers_3d(model.replace(partition=Zweig(gain)), frequency, x)
     return ActiveChange(_seal(x), _seal(passive), _seal(active), -1j / math.sqrt(model.b),
                         gain, tolerance)
 

@@ -248,14 +248,14 @@ class Study:
 
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:
         """The two forward roots of Eq. (9) followed continuously, ``(len(x), 2)``."""
-        return _read_only(dispersion.wavenumbers_3d(self.model(case, "analytic"), x,
-                                                    self.frequency))
+        return _read_only(dispersion.wavenumbers_3d(self.model(case, "analytic"),
+                                                    self.frequency, x))
 
     def one_d_root(self, x: np.ndarray, chambers: int = 2) -> np.ndarray:
         """The forward root of Eq. (7) with Table 1's 1D mass 0.3 kg/m², ``(len(x),)``."""
         reading = LITERAL if chambers == 2 else Reading(chambers=chambers)
-        return _read_only(dispersion.wavenumber_1d(self.model(("one_d", reading)), x,
-                                                   self.frequency))
+        return _read_only(dispersion.wavenumber_1d(self.model(("one_d", reading)),
+                                                   self.frequency, x))
 
     # ---- the outlook (Sec. V) ------------------------------------------------------------
     def stable_gain(self) -> float:

@@ -115,7 +115,7 @@ def fluid_impedance_3d(model: BoxModel, k, frequency: float) -> np.ndarray:
     return fluid_impedance_1d(model, k, frequency) * (1 + model.a * k2) / (1 + model.b * k2)
 
 
-def wavenumber_1d(model: BoxModel, x, frequency: float) -> np.ndarray:
+def wavenumber_1d(model: BoxModel, frequency: float, x) -> np.ndarray:
     """Forward root of the 1D dispersion equation, rad/m (Eq. 7).
 
     ``k = sqrt(-2 i w rho / (h Z_BM(x)))`` with ``Im k <= 0``. The paper's 1D curves use
@@ -124,10 +124,10 @@ def wavenumber_1d(model: BoxModel, x, frequency: float) -> np.ndarray:
     Parameters
     ----------
     model : BoxModel
-    x : array_like
-        Positions from the stapes, m.
     frequency : float
         Hz.
+    x : array_like
+        Positions from the stapes, m.
 
     Returns
     -------
@@ -136,13 +136,13 @@ def wavenumber_1d(model: BoxModel, x, frequency: float) -> np.ndarray:
     Examples
     --------
     >>> from cochlea import BoxModel
-    >>> k = wavenumber_1d(BoxModel(bm_mass=0.3), [0.0, 20e-3], 1000.0)
+    >>> k = wavenumber_1d(BoxModel(bm_mass=0.3), 1000.0, [0.0, 20e-3])
     >>> k.shape, bool(np.all(k.imag <= 0))         # forward waves decay
     ((2,), True)
     """
     x = check_positions(x, _model(model).length)
     omega = 2 * math.pi * check_frequency(frequency)
-    z_bm = model.bm_impedance(x, frequency)
+    z_bm = model.bm_impedance(frequency, x)
     k2 = -model.chambers * 1j * omega * model.rho / (model.effective_height * z_bm)
     if _is_active(model):   # forward: Re k >= 0 (the passive root's Im k <= 0 implies it)
         k = np.sqrt(k2.astype(complex))
@@ -166,7 +166,7 @@ def wavenumber_high_frequency(model: BoxModel) -> complex:
                             / (model.effective_height * model.bm_mass)))
 
 
-def quartic_roots(model: BoxModel, x, frequency: float) -> np.ndarray:
+def quartic_roots(model: BoxModel, frequency: float, x) -> np.ndarray:
     """The two roots ``K = k^2`` of Eq. (9) at each x, unordered, rad²/m², shape ``(n, 2)``.
 
     ``b h Z k^4 + (h Z + 2 a i w rho) k^2 + 2 i w rho = 0``, each 2 being ``model.chambers``.
@@ -176,12 +176,12 @@ def quartic_roots(model: BoxModel, x, frequency: float) -> np.ndarray:
     Examples
     --------
     >>> from cochlea import BoxModel
-    >>> quartic_roots(BoxModel(), [0.0, 10e-3, 20e-3], 1000.0).shape
+    >>> quartic_roots(BoxModel(), 1000.0, [0.0, 10e-3, 20e-3]).shape
     (3, 2)
     """
     x = check_positions(x, _model(model).length)
     omega = 2 * math.pi * check_frequency(frequency)
-    z = model.bm_impedance(x, frequency)
+    z = model.bm_impedance(frequency, x)
     h = model.effective_height
     qa = model.b * h * z
     c = model.chambers          # the 2 of Eq. (9): two chambers load the BM
@@ -211,7 +211,7 @@ def _track(roots: np.ndarray) -> np.ndarray:
     return out
 
 
-def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001) -> np.ndarray:
+def wavenumbers_3d(model: BoxModel, frequency: float, x, *, n_track: int = 4001) -> np.ndarray:
     """The two forward roots of Eq. (9), followed continuously along x, rad/m.
 
     Column 0 is wave 1, the slow wave (the root with the smaller ``|k|`` at the base);
@@ -223,10 +223,10 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
     Parameters
     ----------
     model : BoxModel
-    x : array_like
-        Positions from the stapes, m, within ``[0, model.length]``.
     frequency : float
         Hz.
+    x : array_like
+        Positions from the stapes, m, within ``[0, model.length]``.
     n_track : int
         Points of the tracking grid (a finer grid only matters near near-crossings).
 
@@ -238,7 +238,7 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
     --------
     >>> from cochlea import BoxModel
     >>> m = BoxModel()
-    >>> k = wavenumbers_3d(m, [0.0, 20e-3], 1000.0, n_track=401)
+    >>> k = wavenumbers_3d(m, 1000.0, [0.0, 20e-3], n_track=401)
     >>> k.shape, bool(abs(k[0, 1] * m.b**0.5 + 1j) < 0.02)   # wave 2 ~ -i / sqrt(b)
     ((2, 2), True)
     """
@@ -248,7 +248,7 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
     if model.b == 0:
         raise ValueError("b must be > 0 for the 3D dispersion (with b = 0 use wavenumber_1d)")
     grid = np.union1d(np.linspace(0.0, model.length, n_track), x)
-    roots = quartic_roots(model, grid, frequency)
+    roots = quartic_roots(model, frequency, grid)
     # at the base the slow wave is the small root
     if abs(roots[0, 0]) > abs(roots[0, 1]):
         roots[0] = roots[0, ::-1]
@@ -259,7 +259,7 @@ def wavenumbers_3d(model: BoxModel, x, frequency: float, *, n_track: int = 4001)
     return _forward(tracked[idx])
 
 
-def eq9_residual(model: BoxModel, x, frequency: float, k) -> np.ndarray:
+def eq9_residual(model: BoxModel, frequency: float, x, k) -> np.ndarray:
     """Relative residual of Eq. (9) for wavenumbers ``k`` (shape ``(len(x), ...)``).
 
     The residual is divided by the sum of the magnitudes of the three terms. ``k`` must be
@@ -269,7 +269,7 @@ def eq9_residual(model: BoxModel, x, frequency: float, k) -> np.ndarray:
     --------
     >>> from cochlea import BoxModel
     >>> m, x = BoxModel(), [5e-3, 15e-3]
-    >>> bool(eq9_residual(m, x, 1e3, wavenumbers_3d(m, x, 1e3, n_track=401)).max() < 1e-10)
+    >>> bool(eq9_residual(m, 1e3, x, wavenumbers_3d(m, 1e3, x, n_track=401)).max() < 1e-10)
     True
     """
     x = check_positions(x, _model(model).length)
@@ -278,7 +278,7 @@ def eq9_residual(model: BoxModel, x, frequency: float, k) -> np.ndarray:
     if k.ndim == 0 or k.shape[0] != len(x):
         raise ValueError(f"k must have len(x) = {len(x)} rows (one per position), "
                          f"got shape {k.shape}")
-    z = model.bm_impedance(x, frequency)
+    z = model.bm_impedance(frequency, x)
     h = model.effective_height
     k2 = k ** 2
     z = z.reshape(z.shape + (1,) * (k2.ndim - 1))

@@ -549,4 +549,4 @@ def _plate_loss(seg: Segments) -> np.ndarray:
     from ..model.partition import plate_stiffness
 
     sl = plate_modes(seg.model, seg.mesh)[0]
-    return np.imag(plate_stiffness(seg.model, seg.x, seg.frequency)) / radial_eigenvalue(sl)
+    return np.imag(plate_stiffness(seg.model, seg.frequency, seg.x)) / radial_eigenvalue(sl)

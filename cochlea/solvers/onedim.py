@@ -64,7 +64,7 @@ class Solution1D:
 
 def _k2(model: BoxModel, x, frequency: float) -> np.ndarray:
     omega = 2 * math.pi * frequency
-    z = model.bm_impedance(x, frequency)
+    z = model.bm_impedance(frequency, x)
     return -model.chambers * 1j * omega * model.rho / (model.effective_height * z)
 
 
@@ -116,7 +116,7 @@ def solve(model: BoxModel, frequency: float, x, rtol: float = 1e-10) -> Solution
     scale = -model.chambers * 1j * omega * model.rho / dp[0]
     pick = np.searchsorted(xs, x)
     pressure = scale * p[pick]
-    return Solution1D(x, pressure, -pressure / model.bm_impedance(x, f))
+    return Solution1D(x, pressure, -pressure / model.bm_impedance(f, x))
 
 
 def wkb(model: BoxModel, frequency: float, x, launch: str = "uniform") -> Solution1D:
@@ -133,7 +133,7 @@ def wkb(model: BoxModel, frequency: float, x, launch: str = "uniform") -> Soluti
     x = check_positions(x, model.length)
     if launch not in ("uniform", "wkb"):
         raise ValueError(f"launch must be 'uniform' or 'wkb', got {launch!r}")
-    k = wavenumber_1d(model, x, f)
+    k = wavenumber_1d(model, f, x)
     omega = 2 * math.pi * f
     bc = -model.chambers * 1j * omega * model.rho
     dk0 = (k[1] - k[0]) / (x[1] - x[0])
@@ -143,7 +143,7 @@ def wkb(model: BoxModel, frequency: float, x, launch: str = "uniform") -> Soluti
         dlog = -1j * k[0]
     amp = bc / dlog
     pressure = amp * np.sqrt(k[0] / k) * np.exp(-1j * phase_integral(x, k))
-    return Solution1D(x, pressure, -pressure / model.bm_impedance(x, f))
+    return Solution1D(x, pressure, -pressure / model.bm_impedance(f, x))
 
 
 def hankel(model: BoxModel, frequency: float, x) -> Solution1D:

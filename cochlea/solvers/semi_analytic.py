@@ -62,7 +62,7 @@ def wavenumbers(model: BoxModel, frequency: float, x: float,
     s = np.zeros((kb.shape[0], mesh.n_face))
     s[:, mesh.bm_face_nodes] = (sb[:, :nb] + sb[:, nb:]) / delta
     kappa = scipy.linalg.eigh(kb, mb, eigvals_only=True)[0]
-    a = plate_stiffness(model, x, frequency) / kappa * kb - omega**2 * model.bm_mass * mb
+    a = plate_stiffness(model, frequency, x) / kappa * kb - omega**2 * model.bm_mass * mb
     k0sq = (omega / model.sound_speed) ** 2
     lhs = (cs.stiffness - k0sq * cs.mass
            - model.chambers * model.rho * omega**2 * s.T @ np.linalg.solve(a, s))

@@ -133,7 +133,7 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None,
     if method == "wfe":
         k = wfe.analyse(model, frequency, mesh).k[-1]
     elif method == "analytic":
-        k = dispersion.wavenumbers_3d(model, [model.length], frequency)[0]
+        k = dispersion.wavenumbers_3d(model, frequency, [model.length])[0]
     else:
         raise ValueError(f"method must be 'wfe' or 'analytic', got {method!r}")
     return float(k[0].imag - k[1].imag)

@@ -86,7 +86,7 @@ def rigid_duct_wavenumbers(model: TwoChamberModel, frequency: float, mesh: Mesh 
     return _grid_k(kappa2 - k0**2, mesh.spacing(model.box))
 
 
-def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
+def long_wave_wavenumbers(model: TwoChamberModel, frequency: float, x, *,
                           mesh: Mesh | None = None) -> tuple[np.ndarray, np.ndarray]:
     r"""Fast and slow forward wavenumbers of the long-wave two-duct model, rad/m.
 
@@ -130,10 +130,10 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     Parameters
     ----------
     model : TwoChamberModel
-    x : array_like
-        Positions, m, within ``[0, L]``.
     frequency : float
         Hz.
+    x : array_like
+        Positions, m, within ``[0, L]``.
     mesh : Mesh, optional
         The grid whose cross-sections give ``m_a`` (default ``Mesh()``).
 
@@ -144,7 +144,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     Examples
     --------
     >>> from cochlea import BoxModel
-    >>> kf, ks = long_wave_wavenumbers(TwoChamberModel(BoxModel(bm_mass=0.2)), [5e-3], 1e3)
+    >>> kf, ks = long_wave_wavenumbers(TwoChamberModel(BoxModel(bm_mass=0.2)), 1e3, [5e-3])
     >>> round(float(kf[0].real), 4), bool(ks[0].imag < 0 < ks[0].real)
     (4.1888, True)
     """

@@ -268,7 +268,7 @@ def faces(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = N
     fluid = np.kron(kx, cs.mass) + np.kron(mx, cs.stiffness - k0sq * cs.mass)
     sl = bm_slice(delta, model.bm_width, ny)
     k_e, m_e, nfp = _slice(delta, model.bm_width, ny, e, scaled=False)
-    kappa = plate_stiffness(model, x, frequency) / radial_eigenvalue(sl)      # (n,) N m
+    kappa = plate_stiffness(model, frequency, x) / radial_eigenvalue(sl)      # (n,) N m
     if e > 0:
         _check_resolved(model, frequency, e, kappa.real, delta)     # kappa: D_y(n), N m
     a = kappa[:, None, None] * k_e - omega**2 * model.bm_mass * m_e

@@ -116,7 +116,7 @@ def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
     omega, x, e, mesh = _section_inputs(model, frequency, x, ratio, mesh)
     kb, gb, mb, sb = beam_matrices(model.bm_width, mesh.ny_bm)
     kappa_r = scipy.linalg.eigh(kb, mb, eigvals_only=True)[0]
-    d = complex(plate_stiffness(model, x, frequency)) / kappa_r
+    d = complex(plate_stiffness(model, frequency, x)) / kappa_r
     cs = cross_section(model, mesh)
     nb, nf = len(kb), mesh.n_face
     s = np.zeros((nb, nf))
@@ -226,7 +226,7 @@ def flexural_wavenumber(model: BoxModel, frequency: float, ratio: float, x) -> n
     check_frequency(frequency)
     check_real("ratio", ratio, 0.0, open_low=True)
     x = check_positions(x, model.length)
-    d_y = np.real(plate_stiffness(model, x, frequency)) / (math.pi / model.bm_width) ** 4
+    d_y = np.real(plate_stiffness(model, frequency, x)) / (math.pi / model.bm_width) ** 4
     return _flexural(model, frequency, ratio, d_y)
 
 
