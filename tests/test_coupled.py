@@ -39,7 +39,8 @@ def test_in_vacuo_plate_wave_converges_to_the_strip():
     model = BoxModel(bm_mass=0.2, damping_ratio=0.0, rho=1e-9)
     x, ratio = 25e-3, 0.1
     bending = float(model.stiffness(x)) / (math.pi / model.bm_width) ** 4
-    exact = plate_strip.closed_form(ratio, 1000.0, model.bm_width, model.bm_mass, bending)[0]
+    strip = plate_strip.PlateStrip(ratio, model.bm_width, model.bm_mass, bending)
+    exact = plate_strip.closed_form(strip, 1000.0)[0]
     errors = [np.abs(coupled_plate.wavenumbers(model, 1000.0, x, ratio, Mesh(ny_bm=ny, ny_rest=4))
                      / exact - 1).min() for ny in (4, 8, 16)]
     # observed 2.0e-4, 1.3e-5, 8.0e-7: the cubic beam across y, fourth order

@@ -13,14 +13,18 @@ D, M, B = 1e-9, 0.2, 0.3e-3                                # N m, kg/m², m
 CUT_ON = (math.pi / B) ** 2 * math.sqrt(D / M) / (2 * math.pi)   # Hz, first radial mode
 
 
+def strip(ratio):
+    return plate_strip.PlateStrip(ratio, B, M, D)
+
+
 @pytest.mark.parametrize("ratio", [0.1, 1.0])
 @pytest.mark.parametrize("multiple", [0.5, 2.0])           # evanescent / propagating
 def test_wfe_strip_converges_to_the_closed_form(ratio, multiple):
     f = multiple * CUT_ON
-    exact = plate_strip.closed_form(ratio, f, B, M, D)[0]
+    exact = plate_strip.closed_form(strip(ratio), f)[0]
     errors = []
     for ny in (4, 8, 16):
-        k = plate_strip.wavenumbers(ratio, f, B, M, D, n_elements=ny, length=B / (2 * ny))
+        k = plate_strip.wavenumbers(strip(ratio), f, n_elements=ny, length=B / (2 * ny))
         errors.append(np.abs(k / exact - 1).min())
     # observed 0.8e-3 to 1.4e-3 at 16 elements, each halving of the elements dividing the
     # error by 3.4 to 3.9 (the non-conforming ACM plate's second order): bounds 2e-3, 3x
@@ -29,8 +33,8 @@ def test_wfe_strip_converges_to_the_closed_form(ratio, multiple):
 
 
 def test_propagating_wave_is_forward_and_real():
-    k = plate_strip.wavenumbers(1.0, 2 * CUT_ON, B, M, D)
-    exact = plate_strip.closed_form(1.0, 2 * CUT_ON, B, M, D)[0]
+    k = plate_strip.wavenumbers(strip(1.0), 2 * CUT_ON)
+    exact = plate_strip.closed_form(strip(1.0), 2 * CUT_ON)[0]
     nearest = k[np.argmin(np.abs(k - exact))]
     assert nearest.real > 0 and abs(nearest.imag) < 1e-6 * abs(nearest)   # undamped
 
@@ -46,6 +50,23 @@ def test_isotropic_limit_is_the_package_plate():
                                         (math.inf, ValueError), ("1", TypeError)])
 def test_bad_ratio(ratio, err):
     with pytest.raises(err, match="ratio"):
-        plate_strip.wavenumbers(ratio, 1e3, B, M, D)
+        strip(ratio)
     with pytest.raises(err, match="ratio"):
         plate_strip.orthotropic_plate(1e-4, 1e-4, ratio)
+
+
+@pytest.mark.parametrize("field", ["ratio", "bm_width", "mass", "bending"])
+@pytest.mark.parametrize("value, err", [(0.0, ValueError), (-1.0, ValueError),
+                                        (math.nan, ValueError), (None, TypeError)])
+def test_bad_strip_field_raises_naming_it(field, value, err):
+    fields = {"ratio": 1.0, "bm_width": B, "mass": M, "bending": D} | {field: value}
+    with pytest.raises(err, match=rf"^{field} must be"):
+        plate_strip.PlateStrip(**fields)
+
+
+def test_the_strip_is_the_model_argument():
+    with pytest.raises(TypeError, match="strip must be a PlateStrip"):
+        plate_strip.wavenumbers(1.0, 1e3)
+    with pytest.raises(TypeError, match="strip must be a PlateStrip"):
+        plate_strip.closed_form(1.0, 1e3)
+    assert strip(1.0).cut_on == pytest.approx(CUT_ON, rel=1e-15)

@@ -2,7 +2,8 @@
 
 The paper's BM is locally reacting: its plate slices are not joined along x. Joined, they
 make one orthotropic plate strip of width ``B``, simply supported along ``y = 0`` and
-``y = B`` (``w = 0``, free rotation, as the slices are), with the strain energy per area
+``y = B`` (``w = 0``, free rotation, as the slices are): the model :class:`PlateStrip`,
+with the strain energy per area
 
     U = (D_y / 2) [ e w_xx^2 + w_yy^2 + 2 sqrt(e) w_xy^2 ]
 
@@ -24,10 +25,10 @@ Examples
 --------
 >>> import numpy as np
 >>> from cochlea import plate_strip
->>> d, m, b = 1e-9, 0.2, 0.3e-3
->>> f = 2 * (np.pi / b) ** 2 * np.sqrt(d / m) / (2 * np.pi)        # twice the cut-on
->>> k_wfe = plate_strip.wavenumbers(0.1, f, b, m, d, n_elements=8, length=b / 16)
->>> k_exact = plate_strip.closed_form(0.1, f, b, m, d)[0]
+>>> strip = plate_strip.PlateStrip(ratio=0.1, bm_width=0.3e-3, mass=0.2, bending=1e-9)
+>>> f = 2 * strip.cut_on                                          # Hz, twice the cut-on
+>>> k_wfe = plate_strip.wavenumbers(strip, f, n_elements=8, length=strip.bm_width / 16)
+>>> k_exact = plate_strip.closed_form(strip, f)[0]
 >>> bool(abs(k_wfe[np.argmin(abs(k_wfe - k_exact))] / k_exact - 1) < 1e-2)   # 0.56 %
 True
 """
@@ -35,15 +36,59 @@ True
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
 from ..base.blas import limit_threads
-from ..base.validation import check_frequency, check_integer, check_real
+from ..base.validation import check_frequency, check_instance, check_integer, check_real
 from ..discretisation.elements import acm_shape
 
-__all__ = ["orthotropic_plate", "wavenumbers", "closed_form"]
+__all__ = ["PlateStrip", "orthotropic_plate", "wavenumbers", "closed_form"]
+
+
+@dataclass(frozen=True)
+class PlateStrip:
+    """The in-vacuo orthotropic plate strip, simply supported along both edges, SI units.
+
+    Parameters
+    ----------
+    ratio : float
+        ``e = D_x / D_y``, the longitudinal-to-radial bending stiffness ratio, dimensionless,
+        finite and > 0 (at 0 the slices are uncoupled: no wave along x).
+    bm_width : float
+        Strip width ``B``, m, > 0.
+    mass : float
+        Mass per area ``m``, kg/m², > 0.
+    bending : float
+        Radial bending stiffness ``D_y``, N m, > 0.
+
+    Examples
+    --------
+    >>> strip = PlateStrip(ratio=1.0, bm_width=0.3e-3, mass=0.2, bending=1e-9)
+    >>> round(strip.cut_on)                     # Hz, the first radial mode's
+    1234
+    >>> PlateStrip(ratio=0.0, bm_width=0.3e-3, mass=0.2, bending=1e-9)
+    Traceback (most recent call last):
+    ...
+    ValueError: ratio must be > 0.0, got 0.0
+    """
+
+    ratio: float
+    bm_width: float
+    mass: float
+    bending: float
+
+    def __post_init__(self) -> None:
+        for name in ("ratio", "bm_width", "mass", "bending"):
+            object.__setattr__(self, name, check_real(name, getattr(self, name), 0.0,
+                                                      open_low=True))
+
+    @property
+    def cut_on(self) -> float:
+        """The first radial mode's cut-on ``(pi / B)^2 sqrt(D_y / m) / (2 pi)``, Hz."""
+        return (math.pi / self.bm_width) ** 2 * math.sqrt(self.bending / self.mass) / (2 * math.pi)
 
 
 def _ratio(ratio) -> float:
@@ -110,8 +155,8 @@ def _slice(length: float, width: float, n_elements: int, ratio: float, scaled: b
 
 
 @limit_threads
-def wavenumbers(ratio: float, frequency: float, bm_width: float, mass: float,
-                bending: float, n_elements: int = 8, length: float | None = None) -> np.ndarray:
+def wavenumbers(strip: PlateStrip, frequency: float, *, n_elements: int = 8,
+                length: float | None = None) -> np.ndarray:
     """WFE wavenumbers of the in-vacuo orthotropic strip, forward (``|lambda| <= 1``), rad/m.
 
     The slice's dynamic stiffness ``D = D_y K - w^2 m M`` joins its left and right faces
@@ -122,26 +167,17 @@ def wavenumbers(ratio: float, frequency: float, bm_width: float, mass: float,
 
     Parameters
     ----------
-    ratio : float
-        ``e = D_x / D_y``, finite and > 0 (at 0 the slices are uncoupled: no wave).
+    strip : PlateStrip
     frequency : float
         Hz.
-    bm_width : float
-        Strip width ``B``, m.
-    mass : float
-        Mass per area ``m``, kg/m².
-    bending : float
-        Radial bending stiffness ``D_y``, N m.
     n_elements : int
         ACM elements across the width (>= 1).
     length : float, optional
         Slice length ``Delta``, m; default ``B / (2 n_elements)``.
     """
-    e = check_real("ratio", ratio, 0.0, open_low=True)
+    check_instance("strip", strip, PlateStrip)
+    e, b, mass, bending = strip.ratio, strip.bm_width, strip.mass, strip.bending
     omega = 2 * math.pi * check_frequency(frequency)
-    b = check_real("bm_width", bm_width, 0.0, open_low=True)
-    mass = check_real("mass", mass, 0.0, open_low=True)
-    bending = check_real("bending", bending, 0.0, open_low=True)
     ny = check_integer("n_elements", n_elements, 1)
     delta = b / (2 * ny) if length is None else check_real("length", length, 0.0,
                                                             open_low=True)
@@ -162,25 +198,22 @@ def wavenumbers(ratio: float, frequency: float, bm_width: float, mass: float,
     return kk[np.argsort(-kk.imag, kind="stable")]
 
 
-def closed_form(ratio: float, frequency: float, bm_width: float, mass: float,
-                bending: float, n: int = 1) -> np.ndarray:
+def closed_form(strip: PlateStrip, frequency: float, *, n: int = 1) -> np.ndarray:
     """The two forward roots of ``D_y (sqrt(e) k^2 + q_n^2)^2 = m w^2``, rad/m.
 
     ``[propagating or evanescent, evanescent]``: ``k^2 = (+- sqrt(m w^2 / D_y) - q_n^2) /
-    sqrt(e)``, each with ``Im k <= 0`` and ``Re k >= 0``. Units as :func:`wavenumbers`;
-    ``n >= 1`` the radial order.
+    sqrt(e)``, each with ``Im k <= 0`` and ``Re k >= 0``; ``frequency`` in Hz, ``n >= 1``
+    the radial order.
 
     Examples
     --------
-    >>> k = closed_form(1.0, 1e3, 0.3e-3, 0.2, 1e-9)
+    >>> k = closed_form(PlateStrip(ratio=1.0, bm_width=0.3e-3, mass=0.2, bending=1e-9), 1e3)
     >>> bool(k[1].real == 0 and k[1].imag < 0)
     True
     """
-    e = check_real("ratio", ratio, 0.0, open_low=True)
+    check_instance("strip", strip, PlateStrip)
+    e, b, mass, bending = strip.ratio, strip.bm_width, strip.mass, strip.bending
     omega = 2 * math.pi * check_frequency(frequency)
-    b = check_real("bm_width", bm_width, 0.0, open_low=True)
-    mass = check_real("mass", mass, 0.0, open_low=True)
-    bending = check_real("bending", bending, 0.0, open_low=True)
     q2 = (check_integer("n", n, 1) * math.pi / b) ** 2
     root = math.sqrt(mass * omega**2 / bending)
     k2 = np.array([root - q2, -root - q2], dtype=complex) / math.sqrt(e)

@@ -41,7 +41,7 @@ from ...discretisation.section import cross_section
 from ...model.mesh import Mesh
 from ...model.parameters import BoxModel
 from ...model.partition import plate_stiffness
-from ..plate_strip import closed_form
+from ..plate_strip import PlateStrip, closed_form
 
 __all__ = ["beam_matrices", "wavenumbers", "propagating", "propagating_waves",
            "flexural_wavenumber"]
@@ -231,5 +231,5 @@ def flexural_wavenumber(model: BoxModel, frequency: float, ratio: float, x) -> n
 
 
 def _flexural(model, frequency, e, d_y) -> np.ndarray:
-    return np.array([closed_form(e, frequency, model.bm_width, model.bm_mass, float(d))
-                     for d in d_y])
+    return np.array([closed_form(PlateStrip(e, model.bm_width, model.bm_mass, float(d)),
+                                 frequency) for d in d_y])
