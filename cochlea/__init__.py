@@ -11,7 +11,7 @@ it (the book's page "How the package is built" draws them)::
     base            validation, the hot paths' BLAS threads
     model           Table 1 (BoxModel), the partition, the mesh
     discretisation  element matrices, a face's fluid matrices and duct modes, the segments
-    solvers         FE, WFE, decomposition, WKB, the analytic and 1D routes, SAFE
+    solvers         FE, WFE, decomposition, WKB, the analytic and 1D routes, added mass, SAFE
     extensions      both chambers, the coupled plate, the plate strip, the state space
     studies         sweeps, tuning, the click, convergence, parallel scaling
     paper           readings, the study, quantities, claims, predictions, figures, plotting
@@ -32,12 +32,22 @@ from .model.parameters import BoxModel  # noqa: E402
 from .paper import claims, figures, plotting, predictions, quantities, readings, study  # noqa: E402
 from .paper.readings import Reading  # noqa: E402
 from .paper.study import Study  # noqa: E402
-from .solvers import decomposition, dispersion, duct_modes, fe, onedim, semi_analytic, wfe, wkb  # noqa: E402
+from .solvers import (  # noqa: E402
+    added_mass,
+    decomposition,
+    dispersion,
+    duct_modes,
+    fe,
+    onedim,
+    semi_analytic,
+    wfe,
+    wkb,
+)
 from .studies import click_response, convergence, parallel_scaling, sweeps, tuning  # noqa: E402
 
-__all__ = ["BoxModel", "Mesh", "Reading", "Study", "blas_threads", "__version__",
+__all__ = ["BoxModel", "Mesh", "Reading", "Study", "blas_threads", "__version__", "added_mass",
            "blas", "chambers", "claims", "click_response", "convergence", "coupled_plate",
            "decomposition", "dispersion", "duct_modes", "elements", "fe", "figures", "mesh",
-           "onedim", "parallel_scaling", "parameters", "partition", "plate_strip",
-           "plotting", "predictions", "quantities", "readings", "section", "segments",
-           "semi_analytic", "statespace", "study", "sweeps", "tuning", "wfe", "wkb"]
+           "onedim", "parallel_scaling", "parameters", "partition", "plate_strip", "plotting",
+           "predictions", "quantities", "readings", "section", "segments", "semi_analytic",
+           "statespace", "study", "sweeps", "tuning", "wfe", "wkb"]

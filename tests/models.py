@@ -7,14 +7,15 @@ on them are session fixtures in ``conftest.py``.
 
 import math
 
-from cochlea import BoxModel, Mesh, segments
+from cochlea import BoxModel, Mesh
+from cochlea.solvers.added_mass import added_mass
 
 #: The paper's FE plate mass 0.2 kg/m² (Sec. III a), Table 1 otherwise (stiffness from 0.2).
 PAPER = BoxModel(bm_mass=0.2)
 #: The reading of the book's FE figures: stiffness and damping from 0.2 kg/m² plus the FE
 #: grid's own long-wave added mass (cochlea.paper.study's "fe_reading").
 FE_READING = BoxModel(bm_mass=0.2,
-                      stiffness_mass=0.2 + segments.added_mass(BoxModel(), Mesh()))
+                      stiffness_mass=0.2 + added_mass(BoxModel(), Mesh()))
 #: An effectively rigid BM: natural frequency 1 GHz everywhere (length_scale >> L). Its
 #: compliance 2/s adds ~1e-7 of the fluid's compressibility H / (rho c^2): negligible.
 RIGID = BoxModel(bm_mass=0.2, omega_base=2 * math.pi * 1e9, length_scale=1e6)

@@ -10,6 +10,7 @@ import pytest
 
 from cochlea import BoxModel, Mesh, Reading, decomposition, dispersion, fe, segments, wfe
 from cochlea.paper.readings import READINGS
+from cochlea.solvers.added_mass import added_mass
 
 ONE = BoxModel(bm_mass=0.2, chambers=1)
 TWO = BoxModel(bm_mass=0.2)
@@ -29,14 +30,13 @@ def test_chambers_must_be_1_or_2(bad):
 @pytest.mark.parametrize("mesh", [Mesh(nx=8), Mesh(nx=8, ny_bm=8, ny_rest=8, nz=8)])
 def test_grid_added_mass_of_one_chamber_is_half(mesh):
     # Linear in the load factor: exactly half, to round-off.
-    assert segments.added_mass(ONE, mesh) == pytest.approx(
-        segments.added_mass(TWO, mesh) / 2, rel=1e-13)
+    assert added_mass(ONE, mesh) == pytest.approx(added_mass(TWO, mesh) / 2, rel=1e-13)
 
 
 def test_analytic_added_masses_halve():
     assert ONE.added_mass == pytest.approx(TWO.added_mass / 2, rel=1e-15)
-    assert dispersion.added_mass_exact(ONE) == pytest.approx(
-        dispersion.added_mass_exact(TWO) / 2, rel=1e-13)
+    assert added_mass(ONE, method="series") == pytest.approx(
+        added_mass(TWO, method="series") / 2, rel=1e-13)
 
 
 def test_eq9_residual_of_one_chamber_roots():
@@ -103,7 +103,7 @@ def test_readings():
     fe_added = Reading(1, "added").model("fe", SMALL)
     assert fe_added.chambers == 1
     assert fe_added.effective_stiffness_mass == pytest.approx(
-        0.2 + segments.added_mass(ONE, SMALL), rel=1e-15)
+        0.2 + added_mass(ONE, SMALL), rel=1e-15)
     assert Reading(2, "1d").model("analytic").effective_stiffness_mass == 0.3
     assert Reading(1, "added").model("analytic").effective_stiffness_mass == pytest.approx(
         0.03 + BoxModel(chambers=1).added_mass)

@@ -184,11 +184,6 @@ M = BoxModel()
      r"k must have len\(x\) = 2 rows"),
     (lambda: dispersion.eq9_residual(M, 1e3, [0.0], [np.inf]), ValueError,
      r"k must be finite"),
-    (lambda: dispersion.added_mass_exact(M, n_terms=0), ValueError,
-     r"n_terms must be an integer >= 1, got 0"),
-    (lambda: dispersion.added_mass_exact(M, n_terms=1e4), TypeError,
-     r"n_terms must be an integer, got float"),
-    (lambda: dispersion.added_mass_exact([M]), TypeError, r"model must be a BoxModel, got list"),
 ])
 def test_bad_input_names_the_argument(call, error, pattern):
     with pytest.raises(error, match=pattern):

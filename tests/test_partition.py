@@ -22,6 +22,7 @@ from cochlea import (
     sweeps,
     wfe,
 )
+from cochlea.solvers.added_mass import added_mass
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ def test_wfe_slow_wave_against_eq9_with_the_same_impedance():
     at the gain 2 (beyond the plate's passive range ``2 zeta / rho``) both grow
     (``Im k > 0``) over the same stretch of the cochlea.
     """
-    ma_fe = segments.added_mass(BoxModel(), Mesh())
+    ma_fe = added_mass(BoxModel(), Mesh())
     fe_model = BoxModel(bm_mass=0.2, stiffness_mass=0.2 + ma_fe)
     eq9_model = fe_model.replace(bm_mass=0.2 + ma_fe - fe_model.added_mass)
     ks = {}

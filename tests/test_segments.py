@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import BoxModel, Mesh, section, segments
+from cochlea import Mesh, section, segments
 from cochlea.model.partition import plate_stiffness
 
 
@@ -70,7 +70,6 @@ def _bad_calls(seg, res):
         (lambda: segments.plate_modes(PAPER, 3), TypeError, r"mesh must be a Mesh, got int"),
         (lambda: segments.radial_eigenvalue(seg), TypeError,
          r"sl must be a cochlea\.elements\.BMSlice, got Segments"),
-        (lambda: segments.added_mass("model"), TypeError, r"model must be a BoxModel, got str"),
         (lambda: segments.resolve(seg, 1000.0, None, "f"), TypeError,
          r"f\(segments\) takes no frequency"),
         (lambda: segments.resolve(PAPER, None, None, "f"), TypeError,
@@ -99,26 +98,11 @@ def _fields(seg):
     return {f: getattr(seg, f) for f in seg.__dataclass_fields__}
 
 
-@pytest.mark.parametrize("case", range(23))
+@pytest.mark.parametrize("case", range(22))
 def test_bad_input_names_the_argument(small_segments, small_result, case):
     call, error, pattern = _bad_calls(small_segments, small_result)[case]
     with pytest.raises(error, match=pattern):
         call()
-
-
-@pytest.mark.parametrize("sections", [(4, 4, 4), (2, 6, 3), (16, 16, 16), (32, 32, 32)])
-@pytest.mark.parametrize("chambers", [1, 2])
-def test_added_mass_in_duct_modes_is_the_constrained_solve(sections, chambers):
-    """The duct-mode sum (no plane mode, Kyz diagonal) and the (n_face + 1)-square solve with
-    the zero-mean constraint: the same number to round-off (observed 5e-14), up to 64 x 32."""
-    model, mesh = BoxModel(chambers=chambers), Mesh(512, *sections)
-    fast = segments.added_mass(model, mesh)
-    assert fast == pytest.approx(segments.added_mass(model, mesh, method="dense"), rel=1e-12)
-
-
-def test_added_mass_bad_method():
-    with pytest.raises(ValueError, match=r"method must be 'modes' or 'dense', got 'lu'"):
-        segments.added_mass(BoxModel(), Mesh(), method="lu")
 
 
 def test_the_fluid_part_is_the_kronecker_form_exactly():

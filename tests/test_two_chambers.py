@@ -12,6 +12,7 @@ from models import PAPER, PAPER_MESH, SMALL
 from scipy.optimize import linear_sum_assignment
 
 from cochlea import Mesh, chambers, fe, segments, wfe
+from cochlea.solvers.added_mass import added_mass
 
 EPS = np.finfo(float).eps
 #: A cross-section with structure (2 plate elements, 15 face nodes) whose full two-chamber
@@ -165,7 +166,7 @@ def test_long_wave_quadratic_roots():
     k_fast, k_slow = chambers.long_wave_wavenumbers(tc, 1000.0, x, mesh=LONG)
     omega = 2 * math.pi * 1000.0
     np.testing.assert_allclose(k_fast, omega / PAPER.sound_speed, rtol=1e-15)
-    m_a = segments.added_mass(chambers.mirrored(tc), LONG)       # both chambers' near field
+    m_a = added_mass(chambers.mirrored(tc), LONG)       # both chambers' near field
     z = (1j * omega * (PAPER.bm_mass + m_a)
          + PAPER.stiffness(x) * (1 + 2j * PAPER.damping_ratio) / (1j * omega))
     k2 = (omega / PAPER.sound_speed) ** 2 - 2j * omega * PAPER.rho / (PAPER.effective_height * z)

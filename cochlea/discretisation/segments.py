@@ -51,11 +51,11 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel, warn_above_base
 from ..model.partition import plate_stiffness
 from .elements import BMSlice, bm_slice, linear_1d
-from .section import CrossSection, _model_mesh, cross_section, duct_basis
+from .section import CrossSection, _model_mesh, cross_section
 
 __all__ = ["Segments", "segment_stiffness", "plate_modes",
            "PlateWarning", "radial_eigenvalue", "resolve", "with_plate",
-           "stapes_flux", "added_mass"]
+           "stapes_flux"]
 
 
 def stapes_flux(model: BoxModel, frequency: float, mesh: Mesh, velocity: complex = 1.0):
@@ -509,60 +509,3 @@ def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
                          "segments with segment_stiffness")
     x = seg.x if centres is None else check_positions(centres, model.length, "centres")
     return _assemble(model, seg.mesh, seg.frequency, np.asarray(x, dtype=float), seg.fluid)
-
-
-@limit_threads
-def added_mass(model: BoxModel, mesh: Mesh | None = None, method: str = "modes") -> float:
-    """Long-wave fluid added mass of the FE cross-section on the BM mode, kg/m².
-
-    The near-field part of the pressure that a BM velocity ``V sin(pi y / B)`` drives in the
-    incompressible cross-section as ``k -> 0``: the zero-mean solution ``P'`` of
-    ``Kyz P' = f - Myz 1 (1^T f) / (1^T Myz 1)``, with ``f = int N sin(pi y/B) dy`` on the BM
-    nodes, projected back on the mode with the pressure difference ``c p`` (Eqs. 2, 20;
-    ``c = model.chambers``): ``m_a = (2 c rho / B) f^T P'``, so one chamber adds exactly half
-    the mass of two. It is the FE counterpart of ``2 rho (a - b) / h`` (Eq. 8)
-    and of :func:`cochlea.solvers.dispersion.added_mass_exact`.
-
-    ``method="modes"`` (default) solves it in the face's rigid-duct modes
-    (:func:`cochlea.discretisation.section.duct_basis`), where ``Kyz`` is diagonal: ``P'`` has no
-    plane-mode part (it is the zero-mean solution) and ``f^T P' = sum_m (Phi_m^T f)^2 / kappa_m^2``
-    over the other modes, ``O(n_face n_bm)``; ``"dense"`` solves the ``(n_face + 1)``-square
-    system with the zero-mean constraint (the reference: the same number to round-off).
-
-    Examples
-    --------
-    >>> from cochlea import BoxModel, Mesh
-    >>> round(added_mass(BoxModel(), Mesh()), 3)         # kg/m^2
-    0.444
-    >>> abs(added_mass(BoxModel(), Mesh(), method="dense") / added_mass(BoxModel()) - 1) < 1e-12
-    True
-    """
-    if method not in ("modes", "dense"):
-        raise ValueError(f"method must be 'modes' or 'dense', got {method!r}")
-    mesh = _model_mesh(model, mesh)
-    y = mesh.y_nodes(model)
-    g, wg = np.polynomial.legendre.leggauss(8)
-    t = (g + 1) / 2
-    fy = np.zeros(len(y))
-    for e in range(mesh.ny_bm):
-        h = y[e + 1] - y[e]
-        s = np.sin(np.pi * (y[e] + t * h) / model.bm_width) * wg / 2 * h
-        fy[e] += np.sum((1 - t) * s)
-        fy[e + 1] += np.sum(t * s)
-    scale = 2 * model.chambers * model.rho / model.bm_width
-    if method == "modes":
-        basis = duct_basis(model, mesh)
-        load = basis.bm_rows.T @ fy[: mesh.ny_bm + 1]          # Phi^T f
-        kappa2 = basis.eigenvalues                              # [0]: the plane mode, 0
-        return float(scale * np.sum(load[1:] ** 2 / kappa2[1:]))
-    cs = cross_section(model, mesh)
-    f = np.zeros(mesh.n_face)
-    f[mesh.bm_face_nodes] = fy[: mesh.ny_bm + 1]
-    m_one = cs.mass.sum(axis=1)
-    rhs = f - m_one * f.sum() / m_one.sum()
-    n = mesh.n_face
-    aug = np.zeros((n + 1, n + 1))
-    aug[:n, :n] = cs.stiffness
-    aug[:n, n] = aug[n, :n] = m_one
-    p = np.linalg.solve(aug, np.append(rhs, 0.0))[:n]
-    return float(scale * f @ p)

@@ -167,7 +167,9 @@ class BoxModel:
     def added_mass(self) -> float:
         """Long-wave fluid added mass ``2 rho (a - b) / h`` of Eq. (8) as k -> 0, kg/m².
 
-        For ``chambers=1``, half of it: ``rho (a - b) / h``.
+        For ``chambers=1``, half of it: ``rho (a - b) / h``. The model's own (Eq. 8) value:
+        the package's one entry point to every added mass (the FE grid's, the exact series,
+        this one) is :func:`cochlea.solvers.added_mass.added_mass` (``method="eq8"`` for this).
         """
         return self.chambers * self.rho * (self.a - self.b) / self.effective_height
 

@@ -46,7 +46,9 @@ import numpy as np
 
 from ..discretisation.segments import PlateWarning
 from ..model.mesh import Mesh
+from ..model.parameters import BoxModel
 from ..solvers import wfe
+from ..solvers.added_mass import added_mass
 from ..solvers.dispersion import wavenumber_high_frequency
 from . import quantities as q
 from .readings import FIG2, FIGURES, LITERAL, Reading
@@ -689,7 +691,8 @@ def _wave2_base(study, reading):
        meaning="the grid's added mass over Sec. II's (Eq. 8)",
        expect={"fe_added_mass_eq8": "not reproduced"})
 def _fe_added_vs_eq8(study, reading):
-    return q.added_mass_grid(study, reading.chambers) / q.added_mass_eq8(reading.chambers)
+    return (study.fe_added_mass(chambers=reading.chambers)
+            / added_mass(BoxModel(chambers=reading.chambers), method="eq8"))
 
 
 @claim(sentence="fe_added_mass", chapter="full_fe",
@@ -697,7 +700,8 @@ def _fe_added_vs_eq8(study, reading):
                "taken as exact, not Eq. 8)",
        expect={"fe_added_mass_exact": "reproduced"})
 def _fe_added_vs_exact(study, reading):
-    return q.added_mass_grid(study, reading.chambers) / q.added_mass_exact_3d(reading.chambers)
+    return (study.fe_added_mass(chambers=reading.chambers)
+            / added_mass(BoxModel(chambers=reading.chambers), method="series"))
 
 
 @claim(sentence="peak_22", chapter="full_fe",

@@ -29,13 +29,13 @@ from ..base.validation import _freeze, _seal, check_instance, check_integer
 from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..solvers import fe
-from ..solvers.dispersion import added_mass_exact
+from ..solvers.added_mass import added_mass
 from .readings import READINGS, Reading
 
 __all__ = ["NEAR_FIELD", "BASAL_WINDOW", "MM", "near_field_decay", "departure", "peak_place",
            "peak_level",
            "wkb_departure", "wave2_takeover", "takeover_below_peak", "damping_threshold",
-           "added_mass_grid", "added_mass_eq8", "added_mass_exact_3d", "largest_re_k",
+           "largest_re_k",
            "elements_per_wavelength", "backward_level", "ReadingsMatrix", "readings_matrix",
            "ReKConvergence", "re_k_convergence", "median_level_difference", "launch_offsets",
            "iteration_study", "html_table", "CostGrowth", "cost_growth", "growth_exponent"]
@@ -145,21 +145,6 @@ def damping_threshold(study, case="fe_reading", mesh: Mesh | None = None) -> flo
     bracket (a test, and the WFE chapter, check it).
     """
     return study.exceptional_point(case, mesh).damping_ratio
-
-
-def added_mass_grid(study, chambers: int = 2, mesh: Mesh | None = None) -> float:
-    """The FE grid's long-wave added mass, kg/m² (:func:`cochlea.segments.added_mass`)."""
-    return study.fe_added_mass(mesh, chambers)
-
-
-def added_mass_eq8(chambers: int = 2) -> float:
-    """The ``k -> 0`` limit of Eq. (8), ``c rho (a - b) / h``, kg/m² (c chambers)."""
-    return BoxModel(chambers=chambers).added_mass
-
-
-def added_mass_exact_3d(chambers: int = 2) -> float:
-    """The exact 3D potential-flow added mass of the chamber, kg/m² (duct-mode series)."""
-    return added_mass_exact(BoxModel(chambers=chambers))
 
 
 def largest_re_k(study, case="fe_reading", mesh: Mesh | None = None) -> float:
@@ -323,9 +308,11 @@ def _rows():
         ("wave 2 first exceeds wave 1", "mm", "peak_22", wave2_takeover),
         ("FE level there below the peak", "dB", None, takeover_below_peak),
         ("damping threshold", "", "zeta", damping_threshold),
-        ("grid added mass", "kg/m²", None, lambda s, r: added_mass_grid(s, r.chambers)),
-        ("Eq. (8) added mass", "kg/m²", "added_mass", lambda s, r: added_mass_eq8(r.chambers)),
-        ("exact 3D added mass", "kg/m²", None, lambda s, r: added_mass_exact_3d(r.chambers)),
+        ("grid added mass", "kg/m²", None, lambda s, r: s.fe_added_mass(chambers=r.chambers)),
+        ("Eq. (8) added mass", "kg/m²", "added_mass",
+         lambda s, r: added_mass(BoxModel(chambers=r.chambers), method="eq8")),
+        ("exact 3D added mass", "kg/m²", None,
+         lambda s, r: added_mass(BoxModel(chambers=r.chambers), method="series")),
         ("slow wave's largest Re k", "1/mm", "re_k_peak", largest_re_k),
         ("backward slow wave below forward", "dB", "backward_10_20", backward_level),
     ]

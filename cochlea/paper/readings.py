@@ -31,9 +31,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..discretisation.segments import added_mass
 from ..model.mesh import Mesh
 from ..model.parameters import BM_MASS_1D, BM_MASS_FE, BoxModel
+from ..solvers.added_mass import added_mass
 
 __all__ = ["Reading", "STIFFNESS", "KINDS", "LITERAL", "FIGURES", "FIG2", "READINGS"]
 

@@ -17,7 +17,7 @@ names the chapters use:
 * ``"one_d"``: the 1D model of Eq. (7), 0.3 kg/m² for both;
 * ``"fe"``: the FE plate mass 0.2 kg/m² also sets the stiffness (literal);
 * ``"fe_reading"``: plate mass 0.2 kg/m², stiffness and damping set by 0.2 + the FE grid's
-  own long-wave added mass (:func:`cochlea.discretisation.segments.added_mass`): the reading of the
+  own long-wave added mass (:func:`cochlea.solvers.added_mass.added_mass`): the reading of the
   FE figures.
 
 Examples
@@ -48,6 +48,7 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..model.partition import UnstableWarning, Zweig
 from ..solvers import decomposition, dispersion, fe, wfe, wkb
+from ..solvers.added_mass import added_mass
 from ..studies import sweeps
 from . import predictions
 from .readings import FIG2, FIGURES, KINDS, LITERAL, Reading
@@ -149,10 +150,14 @@ class Study:
             self._cache[key] = _read_only(make())
         return self._cache[key]
 
-    def fe_added_mass(self, mesh: Mesh | None = None, chambers: int = 2) -> float:
-        """The FE grid's long-wave fluid added mass, kg/m²."""
+    def fe_added_mass(self, mesh: Mesh | None = None, *, chambers: int = 2) -> float:
+        """The FE grid's long-wave fluid added mass, kg/m² (the study's mesh by default).
+
+        :func:`cochlea.solvers.added_mass.added_mass` of ``BoxModel(chambers=chambers)`` on
+        the grid, computed once.
+        """
         mesh = mesh or self.mesh
-        return self._get(("ma", mesh, chambers), lambda: segments.added_mass(
+        return self._get(("ma", mesh, chambers), lambda: added_mass(
             BoxModel(chambers=chambers), mesh))
 
     # ---- results -----------------------------------------------------------------------

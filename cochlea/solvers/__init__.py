@@ -1,8 +1,18 @@
 """The solvers: the full FE model (blocks, duct modes), the WFE, the decomposition into waves,
-WKB, the analytic dispersion relation, the 1D model and SAFE.
+WKB, the analytic dispersion relation, the fluid's added mass, the 1D model and SAFE.
 """
 
-from . import decomposition, dispersion, duct_modes, fe, onedim, semi_analytic, wfe, wkb
+from . import (
+    added_mass,
+    decomposition,
+    dispersion,
+    duct_modes,
+    fe,
+    onedim,
+    semi_analytic,
+    wfe,
+    wkb,
+)
 
-__all__ = ["decomposition", "dispersion", "duct_modes", "fe", "onedim", "semi_analytic", "wfe",
-           "wkb"]
+__all__ = ["added_mass", "decomposition", "dispersion", "duct_modes", "fe", "onedim",
+           "semi_analytic", "wfe", "wkb"]

@@ -33,7 +33,6 @@ __all__ = [
     "quartic_roots",
     "wavenumbers_3d",
     "eq9_residual",
-    "added_mass_exact",
 ]
 
 
@@ -287,37 +286,3 @@ def eq9_residual(model: BoxModel, frequency: float, x, k) -> np.ndarray:
     t2 = (h * z + c * 1j * model.a * omega * model.rho) * k2
     t0 = c * 1j * omega * model.rho
     return np.abs(t4 + t2 + t0) / (np.abs(t4) + np.abs(t2) + abs(t0))
-
-
-def added_mass_exact(model: BoxModel, n_terms: int = 20000) -> float:
-    """Exact long-wave fluid added mass of the rectangular chamber on the BM mode, kg/m².
-
-    Potential flow in the chamber ``0 < y < W``, ``0 < z < H`` driven by a BM velocity
-    ``V sin(pi y / B)`` on ``0 < y < B``, expanded in the duct modes ``cos(n pi y / W)``
-    (Steele and Taber 1979; Elliott et al. 2011); with the pressure difference ``2p`` and
-    the modal projection ``(2/B) int ... sin(pi y/B) dy`` (``p`` alone for ``chambers=1``,
-    half the value), the part of the modal pressure
-    that stays finite as ``k -> 0`` is ``i w m_a V`` with
-
-        m_a = (4 rho / (B W)) [ I_0^2 H / 3 + sum_{n>=1} 2 I_n^2 coth(n pi H / W) / (n pi / W) ],
-
-    ``I_n = int_0^B sin(pi y/B) cos(n pi y/W) dy``. The ``H/3`` term is the plane mode's
-    near field across the height, which 1D coupling (Eq. 6) leaves out; the ``k -> 0`` limit
-    of Eq. (8), ``2 rho (a - b) / h``, is the fitted counterpart. ``n_terms``: terms of the
-    series, an integer >= 1.
-
-    Examples
-    --------
-    >>> from cochlea import BoxModel
-    >>> round(added_mass_exact(BoxModel(), n_terms=2000), 3)     # kg/m^2
-    0.472
-    """
-    n_terms = check_integer("n_terms", n_terms, 1)
-    B, W, H = _model(model).bm_width, model.width, model.height
-    a = np.pi / B
-    kn = np.arange(1, n_terms + 1) * np.pi / W
-    with np.errstate(divide="ignore", invalid="ignore"):
-        i_n = np.where(np.isclose(kn, a), B / 2 * 0.0, a * (1 + np.cos(kn * B)) / (a**2 - kn**2))
-    i0 = 2 * B / np.pi
-    series = np.sum(2 * i_n**2 / np.tanh(kn * H) / kn)
-    return float(2 * model.chambers * model.rho / (B * W) * (i0**2 * H / 3 + series))

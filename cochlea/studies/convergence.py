@@ -3,8 +3,8 @@
 Three numbers of the book's FE reading (:mod:`cochlea.paper.readings`) carry verdicts: the FE
 response's peak place and level (:func:`cochlea.solvers.fe.peak`) and the damping threshold (the
 double eigenvalue of :func:`cochlea.studies.sweeps.exceptional_point`); the cross-section adds a
-fourth, the grid's long-wave added mass (:func:`cochlea.discretisation.segments.added_mass`), whose
-exact limit is known (:func:`cochlea.solvers.dispersion.added_mass_exact`). :func:`across_sections`
+fourth, the grid's long-wave added mass (:func:`cochlea.solvers.added_mass.added_mass`), whose
+exact limit is known (the same function's ``method="series"``). :func:`across_sections`
 computes them on cross-sections each twice as fine as the one before in y and z, at a fixed
 ``nx``; :func:`along_x` on meshes each with twice the segments, at a fixed cross-section.
 The slow wave's largest ``Re k`` lies where the wave is strongly attenuated, apical of the
@@ -38,11 +38,10 @@ import numpy as np
 
 from ..base.blas import limit_threads
 from ..base.validation import _freeze, _seal, check_frequency, check_instance, check_integer
-from ..discretisation.segments import added_mass
 from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..solvers import fe
-from ..solvers.dispersion import added_mass_exact
+from ..solvers.added_mass import added_mass
 from . import sweeps
 
 __all__ = ["Convergence", "across_sections", "along_x", "observed_orders", "richardson",
@@ -157,7 +156,7 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
     return Convergence(
         meshes=tuple(meshes), refined=refined,
         **{name: _seal(v) for name, v in values.items()},
-        added_mass_exact=added_mass_exact(model),
+        added_mass_exact=added_mass(model, method="series"),
         orders={name: observed_orders(v) for name, v in values.items()},
         richardson={name: richardson(v) for name, v in values.items()})
 

@@ -18,8 +18,8 @@ import scipy.linalg
 
 from ...base.validation import check_frequency, check_instance, check_positions
 from ...discretisation.section import cross_section
-from ...discretisation.segments import added_mass
 from ...model.mesh import Mesh
+from ...solvers.added_mass import added_mass
 from ...solvers.wfe import _forward_lambda
 from .model import TwoChamberModel, mirrored
 
@@ -125,7 +125,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, frequency: float, x, *,
     impedance per area as the FE plate has it: ``i w (m_0 + m_a) + s (1 + i eta) / (i w)``
     (hysteretic damping ``eta = 2 zeta``, Sec. III a) with ``m_a`` the long-wave near-field
     added mass of the two chambers' grid cross-sections
-    (:func:`cochlea.discretisation.segments.added_mass`, one chamber each).
+    (:func:`cochlea.solvers.added_mass.added_mass`, one chamber each).
 
     Parameters
     ----------
