@@ -45,7 +45,7 @@ def test_block_tridiagonal_solve_equals_sparse_lu():
     p = res.pressure[:-1].ravel()
     assert np.linalg.norm(p - ref) / np.linalg.norm(ref) < 1e-10
     assert np.all(res.pressure[-1] == 0)  # helicotrema: p = 0 exactly
-    diag, upper = fe.face_blocks(seg)
+    diag, upper = fe.system_blocks(seg)
     direct = fe.block_tridiagonal_solve(diag, upper, rhs.reshape(64, nf)).ravel()
     assert np.linalg.norm(direct - ref) / np.linalg.norm(ref) < 1e-10
 
@@ -316,7 +316,7 @@ def test_solve_many_splits_the_frequencies_into_batches_that_fit(monkeypatch):
 
 # ---- bad input to every public function ---------------------------------------------------
 def _bad_calls(seg, res):
-    diag, upper = fe.face_blocks(seg)
+    diag, upper = fe.system_blocks(seg)
     rhs = np.ones((len(diag), diag.shape[1]))
     x = np.linspace(0.0, 1.0, 5)
     return [
@@ -324,7 +324,7 @@ def _bad_calls(seg, res):
         (lambda: fe.solve(PAPER, True), TypeError, r"frequency must be a real number in Hz"),
         (lambda: fe.solve(PAPER, 1000.0, "mesh"), TypeError, r"mesh must be a Mesh, got str"),
         (lambda: fe.system_matrix(PAPER), TypeError, r"seg must be the Segments of"),
-        (lambda: fe.face_blocks(None), TypeError, r"seg must be the Segments of"),
+        (lambda: fe.system_blocks(None), TypeError, r"seg must be the Segments of"),
         (lambda: fe.block_tridiagonal_solve(diag, upper, rhs[:-1]), ValueError,
          r"diag must have shape \(255, 6, 6\), got shape \(256, 6, 6\)"),
         (lambda: fe.block_tridiagonal_solve(diag, upper[:-1], rhs), ValueError,

@@ -40,7 +40,7 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from . import duct_modes
 
-__all__ = ["FEResult", "solve", "solve_many", "system_matrix", "face_blocks",
+__all__ = ["FEResult", "solve", "solve_many", "system_matrix", "system_blocks",
            "block_tridiagonal_solve", "peak", "power_balance", "MODES_FROM", "BATCHED_UP_TO",
            "BATCH_BYTES"]
 
@@ -155,19 +155,21 @@ def system_matrix(seg: Segments) -> sp.csc_matrix:
     return a[:keep, :keep]
 
 
-def face_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray]:
-    """Diagonal and upper blocks of the global matrix, one per face (helicotrema removed).
+def system_blocks(seg: Segments) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonal and upper blocks of the global block-tridiagonal system (helicotrema removed).
 
-    ``diag[i] = D~_RR(i-1) + D~_LL(i)`` and ``upper[i] = D~_LR(i)`` (the lower blocks are
-    their transposes, the system being complex symmetric). Shapes ``(nx, n_face, n_face)``
-    and ``(nx - 1, n_face, n_face)``.
+    One diagonal block per face: ``diag[i] = D~_RR(i-1) + D~_LL(i)`` and
+    ``upper[i] = D~_LR(i)`` (the lower blocks are their transposes, the system being complex
+    symmetric). Shapes ``(nx, n_face, n_face)`` and ``(nx - 1, n_face, n_face)``: the
+    blocks of :func:`system_matrix`, for :func:`block_tridiagonal_solve`. (One segment's
+    own blocks are :func:`cochlea.solvers.wfe.face_blocks`.)
 
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh, segments
     >>> seg = segments.segment_stiffness(BoxModel(bm_mass=0.2), 1000.0,
     ...                                  Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
-    >>> [b.shape for b in face_blocks(seg)]
+    >>> [b.shape for b in system_blocks(seg)]
     [(256, 6, 6), (255, 6, 6)]
     """
     _segments(seg)
