@@ -180,8 +180,8 @@ def test_memory_estimate_grows_as_described():
     assert 3.7 * 2**30 < blocks < 14.8 * 2**30
     assert modes < 2**30 < blocks
     with pytest.raises(MemoryError, match=r"method='modes' needs less"):
-        duct_modes.check_memory(fine, "blocks", available=2**30)
-    assert duct_modes.check_memory(fine, "modes", available=2**30) == modes
+        duct_modes._check_memory(fine, "blocks", available=2**30)
+    assert duct_modes._check_memory(fine, "modes", available=2**30) == modes
 
 
 # ---- cost growth --------------------------------------------------------------------------
@@ -202,9 +202,9 @@ def _bad_calls(seg):
         (lambda: duct_modes.memory_estimate("mesh", "modes"), TypeError, r"mesh must be a Mesh"),
         (lambda: duct_modes.memory_estimate(SMALL, "dense"), ValueError,
          r"method must be 'modes' or 'blocks', got 'dense'"),
-        (lambda: duct_modes.check_memory(SMALL, "modes", available=-1), ValueError,
+        (lambda: duct_modes._check_memory(SMALL, "modes", available=-1), ValueError,
          r"available must be an integer >= 0, got -1"),
-        (lambda: duct_modes.check_memory(SMALL, "modes", available=1.5), TypeError,
+        (lambda: duct_modes._check_memory(SMALL, "modes", available=1.5), TypeError,
          r"available must be an integer"),
         (lambda: section.duct_basis(None, SMALL), TypeError, r"model must be a BoxModel"),
         (lambda: section.duct_basis(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),

@@ -55,7 +55,7 @@ def _nodal(ax, by, f):
 
 @pytest.mark.parametrize("ax, by, nu", PLATES)
 def test_acm_symmetric(ax, by, nu):
-    k, m = elements.acm_plate(ax, by, nu)
+    k, m = elements.acm_plate(ax, by, poisson=nu)
     assert np.abs(k - k.T).max() <= 1e-13 * np.abs(k).max()  # round-off
     assert np.abs(m - m.T).max() <= 1e-13 * np.abs(m).max()
     assert np.linalg.eigvalsh(m).min() > 0
@@ -63,7 +63,7 @@ def test_acm_symmetric(ax, by, nu):
 
 @pytest.mark.parametrize("ax, by, nu", PLATES)
 def test_acm_mass_of_rigid_translation(ax, by, nu):
-    _, m = elements.acm_plate(ax, by, nu)
+    _, m = elements.acm_plate(ax, by, poisson=nu)
     u = _nodal(ax, by, lambda x, y: [1, 0, 0])
     # int 1 dA = area, exactly (the constant is in the ACM space); round-off.
     assert u @ m @ u == pytest.approx(ax * by, rel=1e-12)
@@ -71,7 +71,7 @@ def test_acm_mass_of_rigid_translation(ax, by, nu):
 
 @pytest.mark.parametrize("ax, by, nu", PLATES)
 def test_acm_rigid_modes_have_no_energy(ax, by, nu):
-    k, _ = elements.acm_plate(ax, by, nu)
+    k, _ = elements.acm_plate(ax, by, poisson=nu)
     norm = np.linalg.norm(k, 2)
     for f in (lambda x, y: [1, 0, 0], lambda x, y: [x, 1, 0], lambda x, y: [y, 0, 1]):
         u = _nodal(ax, by, f)
@@ -81,7 +81,7 @@ def test_acm_rigid_modes_have_no_energy(ax, by, nu):
 
 @pytest.mark.parametrize("ax, by, nu", PLATES)
 def test_acm_constant_curvature_energy(ax, by, nu):
-    k, _ = elements.acm_plate(ax, by, nu)
+    k, _ = elements.acm_plate(ax, by, poisson=nu)
     area = ax * by
     # ACM contains the complete quadratic, so constant-curvature fields are exact:
     # u^T K u = int [w_xx^2 + w_yy^2 + 2 nu w_xx w_yy + 2 (1 - nu) w_xy^2] dA (D = 1).

@@ -351,7 +351,7 @@ def _bad_calls(seg, res):
         (lambda: fe.solve_many(PAPER, 1000.0, SMALL), ValueError,
          r"frequencies must be a 1D array"),
         (lambda: fe.solve_many(PAPER, [1000.0], "mesh"), TypeError, r"mesh must be a Mesh"),
-        (lambda: fe.solve_many(PAPER, [1000.0], SMALL, "lu"), ValueError,
+        (lambda: fe.solve_many(PAPER, [1000.0], SMALL, method="lu"), ValueError,
          r"method must be 'auto', 'modes' or 'blocks', got 'lu'"),
     ]
 

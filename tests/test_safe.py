@@ -26,7 +26,7 @@ MODEL = BoxModel(bm_mass=0.2, stiffness_mass=0.644)
 
 
 def safe_wavenumbers(model, frequency, mesh, x):
-    return semi_analytic.wavenumbers(model, frequency, x, mesh)
+    return semi_analytic.wavenumbers(model, frequency, x, mesh=mesh)
 
 
 def _wfe_slow_at(x: float, nx: int) -> complex:

@@ -36,7 +36,7 @@ def test_with_plate_equals_segment_stiffness(change):
     # only the plate is condensed again: the same operations on the same numbers (exact)
     seg = segments.segment_stiffness(PAPER, 1000.0, SMALL, centres=[5e-3, 9e-3])
     model = PAPER.replace(**change)
-    new = segments.with_plate(seg, model, centres=[20e-3])
+    new = segments.with_plate(model, seg, centres=[20e-3])
     ref = segments.segment_stiffness(model, 1000.0, SMALL, centres=[20e-3])
     assert new.fluid is seg.fluid and new.model == model
     for name in ("x", "fluid", "bm_index", "bm", "recovery", "bending_stiffness"):
@@ -86,9 +86,9 @@ def _bad_calls(seg, res):
          r"bm must have shape \(256, 4, 4\)"),
         (lambda: segments.Segments(**{**_fields(seg), "frequency": "1 kHz"}), TypeError,
          r"frequency must be a real number in Hz"),
-        (lambda: segments.with_plate(seg, PAPER.replace(height=2e-3)), ValueError,
+        (lambda: segments.with_plate(PAPER.replace(height=2e-3), seg), ValueError,
          r"with_plate: model differs from the segments' model in height"),
-        (lambda: segments.with_plate(seg, PAPER, centres=[-1e-3]), ValueError,
+        (lambda: segments.with_plate(PAPER, seg, centres=[-1e-3]), ValueError,
          r"centres must lie in \[0, 0\.035\] m"),
         (lambda: segments.with_plate(PAPER, PAPER), TypeError, r"seg must be"),
     ]

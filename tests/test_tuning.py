@@ -150,7 +150,7 @@ def test_fe_and_wkb_matches_the_wkb_of_the_waves(fe_wkb):
 
     w = wfe.analyse(FE_READING, FREQS[3], SMALL)
     n = int(np.argmin(np.abs(w.x - 15e-3)))
-    assert fe_wkb.wkb[3] == wkb.bm_velocity_flux(w, 0)[n]
+    assert fe_wkb.wkb[3] == wkb.bm_velocity_flux(w, column=0)[n]
     assert fe_wkb.level_difference()[3] == pytest.approx(
         20 * np.log10(abs(fe_wkb.wkb[3] / fe_wkb.fe[3])), rel=1e-12)
     assert abs(fe_wkb.phase_difference()).max() <= 0.5

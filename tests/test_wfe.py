@@ -341,7 +341,7 @@ def test_n_waves_slow_wave_on_16x8_converges_to_safe(x):
     mesh = Mesh(nx=1024, ny_bm=8, ny_rest=8, nz=8)
     seg = segments.segment_stiffness(model, 1000.0, mesh, centres=[x])
     k = wfe.analyse(seg, track=False, n_waves=10).k[0]
-    k_safe = semi_analytic.wavenumbers(model, 1000.0, x, mesh)
+    k_safe = semi_analytic.wavenumbers(model, 1000.0, x, mesh=mesh)
     assert abs(k[0] / k_safe[0] - 1) < 1.5e-4
     # and the ten least attenuated SAFE roots are the ten WFE waves, each within its
     # O((k Delta)^2) discretisation error (|k| Delta < 0.2 here: 1e-2 bounds (k Delta)^2 / 3)

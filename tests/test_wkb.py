@@ -15,7 +15,7 @@ def test_constant_k_is_a_plane_wave():
     x = np.linspace(2e-3, 12e-3, 101)
     k = np.full(x.shape, 2e3 - 300j)  # rad/m
     v0 = 2.0 + 1.0j
-    v = wkb.bm_velocity(x, k, v0)
+    v = wkb.bm_velocity(x, k, v0=v0)
     # Exactly exp(-i k (x - x0)): the trapezoidal rule integrates a constant exactly, and the
     # k^{3/2} factor is 1. Round-off only.
     np.testing.assert_allclose(np.abs(v), abs(v0) * np.exp(k.imag * (x - x[0])), rtol=1e-12)
@@ -40,7 +40,7 @@ def _exact_1d(x, k0, ell):
 def test_1d_law_matches_exact_solution(ell, k0):
     x = np.linspace(0, 20e-3, 2001)
     k, v_exact = _exact_1d(x, k0, ell)
-    v = wkb.bm_velocity(x, k, 1.0)
+    v = wkb.bm_velocity(x, k, v0=1.0)
     err = np.abs(v / v_exact - 1)
     # The WKB expansion parameter is |k'| / |k|^2 = 1 / (2 ell |k|) (<= 2.5 % here); the
     # leading-order WKB solution is accurate to that order (observed 0.05-0.12 %).
@@ -96,7 +96,7 @@ def test_bad_input(call, error, pattern):
 ])
 def test_bm_velocity_flux_bad_input(small_waves, column, v0, error, pattern):
     with pytest.raises(error, match=pattern):
-        wkb.bm_velocity_flux(small_waves, column, v0)
+        wkb.bm_velocity_flux(small_waves, column=column, v0=v0)
 
 
 @pytest.fixture(scope="module")

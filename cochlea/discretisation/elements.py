@@ -159,7 +159,7 @@ def _acm_inverse() -> np.ndarray:
 _ACM_CINV = _acm_inverse()
 
 
-def acm_shape(s, t, ax: float, by: float, ds: int = 0, dt: int = 0) -> np.ndarray:
+def acm_shape(s, t, ax: float, by: float, *, ds: int = 0, dt: int = 0) -> np.ndarray:
     """ACM shape functions (or their derivatives in physical x, y) at local ``(s, t)``.
 
     ``s = x/ax``, ``t = y/by`` in ``[0, 1]``; element sides ``ax, by`` in m. DOFs per node
@@ -188,7 +188,7 @@ def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
     return (g + 1) / 2, w / 2
 
 
-def acm_plate(ax: float, by: float, poisson: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def acm_plate(ax: float, by: float, *, poisson: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness (unit bending stiffness ``D``) and mass (unit mass per area) of an ACM plate.
 
     ``K = int [w_xx^2 + w_yy^2 + 2 nu w_xx w_yy + 2 (1 - nu) w_xy^2] dA`` (for ``D = 1``),
@@ -208,9 +208,9 @@ def acm_plate(ax: float, by: float, poisson: float = 0.0) -> tuple[np.ndarray, n
     s, t = np.meshgrid(g, g, indexing="ij")
     wt = np.outer(w, w) * ax * by
     n = acm_shape(s, t, ax, by)
-    nxx = acm_shape(s, t, ax, by, 2, 0)
-    nyy = acm_shape(s, t, ax, by, 0, 2)
-    nxy = acm_shape(s, t, ax, by, 1, 1)
+    nxx = acm_shape(s, t, ax, by, ds=2, dt=0)
+    nyy = acm_shape(s, t, ax, by, ds=0, dt=2)
+    nxy = acm_shape(s, t, ax, by, ds=1, dt=1)
     k = (np.einsum("ij,ija,ijb->ab", wt, nxx, nxx) + np.einsum("ij,ija,ijb->ab", wt, nyy, nyy)
          + poisson * (np.einsum("ij,ija,ijb->ab", wt, nxx, nyy)
                       + np.einsum("ij,ija,ijb->ab", wt, nyy, nxx))
@@ -266,7 +266,7 @@ class BMSlice:
     uniform: np.ndarray
 
 
-def bm_slice(length: float, bm_width: float, n_elements: int, poisson: float = 0.0,
+def bm_slice(length: float, bm_width: float, n_elements: int, *, poisson: float = 0.0,
              n_radial: int = 8) -> BMSlice:
     """Assemble the BM plate slice: ``n_elements`` ACM plates across ``bm_width``.
 
@@ -295,7 +295,7 @@ def bm_slice(length: float, bm_width: float, n_elements: int, poisson: float = 0
     n_radial = check_integer("n_radial", n_radial, 1)
     ny = n_elements
     by = bm_width / ny
-    ke, me = acm_plate(length, by, poisson)
+    ke, me = acm_plate(length, by, poisson=poisson)
     n_nodes = 2 * (ny + 1)
     n_dof = 3 * n_nodes
     k = np.zeros((n_dof, n_dof))

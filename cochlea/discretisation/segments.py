@@ -54,11 +54,11 @@ from .elements import BMSlice, bm_slice, linear_1d
 from .section import CrossSection, _model_mesh, cross_section
 
 __all__ = ["Segments", "segment_stiffness", "plate_modes",
-           "PlateWarning", "radial_eigenvalue", "resolve", "with_plate",
+           "PlateWarning", "radial_eigenvalue", "with_plate",
            "stapes_flux"]
 
 
-def stapes_flux(model: BoxModel, frequency: float, mesh: Mesh, velocity: complex = 1.0):
+def stapes_flux(model: BoxModel, frequency: float, mesh: Mesh, *, velocity: complex = 1.0):
     """Nodal flux of the stapes drive on the ``x = 0`` face, Pa m.
 
     ``q = i w rho V_s int N dS``: a uniform normal fluid velocity ``V_s`` (m/s) into the
@@ -367,7 +367,7 @@ class PlateWarning(UserWarning):
 
 
 @limit_threads
-def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None,
+def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
                       centres=None) -> Segments:
     """Condensed dynamic stiffness ``D~(n)`` of every segment at ``frequency`` (Eqs. 23-25).
 
@@ -461,7 +461,7 @@ _FLUID_FIELDS = ("length", "width", "height", "bm_width", "sound_speed")
 
 
 @limit_threads
-def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
+def with_plate(model: BoxModel, seg: Segments, *, centres=None) -> Segments:
     """The segments of ``model`` at ``centres``, with the fluid part of ``seg`` reused.
 
     The fluid part ``H - w^2 Q`` of a segment depends on the frequency, the mesh, the
@@ -473,16 +473,16 @@ def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
 
     Parameters
     ----------
-    seg : Segments
     model : BoxModel
         Equal to ``seg.model`` in the fields the fluid part depends on.
+    seg : Segments
     centres : array_like, optional
         Segment centres, m (default those of ``seg``).
 
     Returns
     -------
     Segments
-        Equal to ``segment_stiffness(model, seg.frequency, seg.mesh, centres)``.
+        Equal to ``segment_stiffness(model, seg.frequency, seg.mesh, centres=centres)``.
 
     Raises
     ------
@@ -494,8 +494,8 @@ def with_plate(seg: Segments, model: BoxModel, centres=None) -> Segments:
     >>> from cochlea import BoxModel, Mesh
     >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
     >>> seg = segment_stiffness(BoxModel(bm_mass=0.2), 1000.0, mesh, centres=[0.01])
-    >>> other = with_plate(seg, seg.model.replace(damping_ratio=0.1), centres=[0.02])
-    >>> ref = segment_stiffness(seg.model.replace(damping_ratio=0.1), 1000.0, mesh, [0.02])
+    >>> other = with_plate(seg.model.replace(damping_ratio=0.1), seg, centres=[0.02])
+    >>> ref = segment_stiffness(seg.model.replace(damping_ratio=0.1), 1000.0, mesh, centres=[0.02])
     >>> bool(np.array_equal(other.bm, ref.bm) and other.fluid is seg.fluid)
     True
     """

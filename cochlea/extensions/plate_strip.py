@@ -118,7 +118,7 @@ def orthotropic_plate(ax: float, by: float, ratio: float) -> tuple[np.ndarray, n
     s, t = np.meshgrid(g, g, indexing="ij")
     wt = np.outer(w, w) * ax * by
     n = acm_shape(s, t, ax, by)
-    nxx, nyy, nxy = (acm_shape(s, t, ax, by, *d) for d in ((2, 0), (0, 2), (1, 1)))
+    nxx, nyy, nxy = (acm_shape(s, t, ax, by, ds=ds, dt=dt) for ds, dt in ((2, 0), (0, 2), (1, 1)))
 
     def gram(a, b):
         return np.einsum("ij,ija,ijb->ab", wt, a, b)

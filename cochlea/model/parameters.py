@@ -49,7 +49,8 @@ class AboveBaseWarning(UserWarning):
     """
 
 
-def warn_above_base(model: BoxModel, frequency: float, caller: str, stacklevel: int = 2) -> None:
+def warn_above_base(model: BoxModel, frequency: float, caller: str, *,
+                    stacklevel: int = 2) -> None:
     """Warn (:class:`AboveBaseWarning`) if ``frequency`` (Hz) is above ``model``'s base.
 
     ``caller`` names the function in the message; ``stacklevel`` counts from the caller of

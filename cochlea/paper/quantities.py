@@ -467,7 +467,7 @@ def re_k_convergence(study, case="fe_reading", nxs=(512, 1024, 2048, 4096)) -> R
     i = int(np.argmax(k.real))
     xs = np.linspace(x[i] - MM, x[i] + MM, 41)
     guide = np.interp(xs, x, k.real) + 1j * np.interp(xs, x, k.imag)
-    ks = follow(model, study.frequency, xs, guide, m)
+    ks = follow(model, study.frequency, xs, guide, mesh=m)
     return ReKConvergence(tuple(nxs), re_k, np.array([r[1] for r in rows]),
                           np.array([r[2] for r in rows]), orders, richardson,
                           float(ks.real.max() / 1e3))
@@ -497,7 +497,7 @@ def launch_offsets(model: BoxModel, frequency: float, n: int = 1401) -> dict[str
         raise ValueError(f"n must be an integer >= 3, got {n!r}")
     x = np.linspace(0.0, model.length, n)
     exact = onedim.solve(model, frequency, x)
-    out = {launch: median_level_difference(x, onedim.wkb(model, frequency, x, launch).v_bm,
+    out = {launch: median_level_difference(x, onedim.wkb(model, frequency, x, launch=launch).v_bm,
                                            exact.v_bm) for launch in ("uniform", "wkb")}
     omega = 2 * np.pi * frequency
     z0 = float(omega * np.sqrt(model.chambers * model.rho / (model.effective_height

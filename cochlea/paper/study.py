@@ -197,7 +197,7 @@ class Study:
     def wkb(self, case="fe_reading") -> np.ndarray:
         """WKB modal BM velocity of the slow wave (flux law, stapes-launched)."""
         key = self._key("wkb", case, None, {})
-        return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), 0))
+        return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), column=0))
 
     def damping_threshold(self, case="fe_reading", method: str = "wfe",
                           mesh: Mesh | None = None, bracket=None) -> float:

@@ -247,7 +247,7 @@ ROUND_OFF_FLOOR = 100.0
 
 
 @limit_threads
-def wkb_normalise(waves: Waves, iterate: bool = False, tol: float = 1e-12,
+def wkb_normalise(waves: Waves, *, iterate: bool = False, tol: float = 1e-12,
                   max_iter: int = 60) -> WKBNormalisation:
     """Solve the WKB-normalised transfer matrices of every wave (Sec. IV, after Eq. 39).
 

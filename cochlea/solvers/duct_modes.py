@@ -90,7 +90,7 @@ from ..model.mesh import Mesh
 
 __all__ = ["DuctSegments", "duct_segments", "solve_pressure",
            "DuctSolution", "MAX_STEPS",
-           "memory_estimate", "available_memory", "check_memory"]
+           "memory_estimate", "available_memory"]
 
 #: Bytes of one complex double.
 _C16 = 16
@@ -409,7 +409,7 @@ MAX_STEPS = 20
 
 
 @limit_threads
-def solve_pressure(ds: DuctSegments, tolerance: float = 1e-7) -> DuctSolution:
+def solve_pressure(ds: DuctSegments, *, tolerance: float = 1e-7) -> DuctSolution:
     """Nodal pressures of the joined segments for a unit stapes velocity, in duct modes.
 
     The block elimination of :func:`cochlea.solvers.fe.solve` (stapes flux on the ``x = 0`` face,
@@ -541,7 +541,7 @@ def available_memory() -> int:
     return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
 
 
-def check_memory(mesh: Mesh, method: str, available: int | None = None) -> int:
+def _check_memory(mesh: Mesh, method: str, *, available: int | None = None) -> int:
     """Raise ``MemoryError`` if an FE solve on ``mesh`` would not fit; return the estimate.
 
     ``available``: bytes (default :func:`available_memory`). The check runs before anything
@@ -550,9 +550,9 @@ def check_memory(mesh: Mesh, method: str, available: int | None = None) -> int:
     Examples
     --------
     >>> from cochlea import Mesh
-    >>> check_memory(Mesh(), "modes", available=2**40) > 0
+    >>> _check_memory(Mesh(), "modes", available=2**40) > 0
     True
-    >>> check_memory(Mesh(), "blocks", available=2**20)   # doctest: +ELLIPSIS
+    >>> _check_memory(Mesh(), "blocks", available=2**20)   # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     MemoryError: an FE solve with method='blocks' on Mesh(nx=512, ...) needs about 0.051 GiB, ...

@@ -326,7 +326,7 @@ BATCH_BYTES = 64 * 2**20
 
 
 @limit_threads
-def solve_many(model: BoxModel, frequencies, mesh: Mesh | None = None,
+def solve_many(model: BoxModel, frequencies, mesh: Mesh | None = None, *,
                method: str = "auto") -> list[FEResult]:
     """The full FE response at each of ``frequencies``: :func:`solve` for each, faster.
 
@@ -372,8 +372,8 @@ def solve_many(model: BoxModel, frequencies, mesh: Mesh | None = None,
     if method not in ("auto", "modes", "blocks"):
         raise ValueError(f"method must be 'auto', 'modes' or 'blocks', got {method!r}")
     if _choose(method, mesh) == "modes" or mesh.n_face > BATCHED_UP_TO:
-        return [solve(model, float(f), mesh, method) for f in freqs]
-    duct_modes.check_memory(mesh, "blocks")
+        return [solve(model, float(f), mesh, method=method) for f in freqs]
+    duct_modes._check_memory(mesh, "blocks")
     batch = max(1, BATCH_BYTES // (16 * (mesh.nx - 1) * mesh.n_face ** 2))
     out: list[FEResult] = []
     for start in range(0, len(freqs), batch):
@@ -399,7 +399,7 @@ def _result(segments: Segments, pressure: np.ndarray) -> FEResult:
 
 @limit_threads
 def solve(model: BoxModel | Segments, frequency: float | None = None,
-          mesh: Mesh | None = None, method: str = "auto") -> FEResult:
+          mesh: Mesh | None = None, *, method: str = "auto") -> FEResult:
     """The full FE response to a unit stapes velocity.
 
     Call it as ``solve(seg)`` with the :class:`~cochlea.discretisation.segments.Segments` of
@@ -433,8 +433,9 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     ValueError
         For bad input, or if the solution is not finite (a singular system).
     MemoryError
-        If the solve would need more memory than is available (checked before allocating,
-        :func:`cochlea.solvers.duct_modes.check_memory`).
+        If the solve would need more memory than is available (checked before allocating:
+        :func:`cochlea.solvers.duct_modes.memory_estimate` against
+        :func:`~cochlea.solvers.duct_modes.available_memory`).
 
     Examples
     --------
@@ -449,14 +450,14 @@ def solve(model: BoxModel | Segments, frequency: float | None = None,
     if isinstance(model, BoxModel) and frequency is not None:
         # refuse a mesh too fine for the memory before the segments are built
         grid = Mesh() if mesh is None else check_instance("mesh", mesh, Mesh)
-        duct_modes.check_memory(grid, _choose(method, grid))
+        duct_modes._check_memory(grid, _choose(method, grid))
     segments = resolve(model, frequency, mesh, "fe.solve")
     if segments.n != segments.mesh.nx:
         raise ValueError(f"fe.solve joins the mesh's nx = {segments.mesh.nx} segments; these "
                          f"segments were built at {segments.n} other centres (centres=...)")
     model, mesh = segments.model, segments.mesh
     method = _choose(method, mesh)
-    duct_modes.check_memory(mesh, method)
+    duct_modes._check_memory(mesh, method)
     if method == "modes":
         pressure = duct_modes.solve_pressure(duct_modes.duct_segments(segments)).pressure
     else:

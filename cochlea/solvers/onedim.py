@@ -69,7 +69,7 @@ def _k2(model: BoxModel, x, frequency: float) -> np.ndarray:
 
 
 @limit_threads
-def solve(model: BoxModel, frequency: float, x, rtol: float = 1e-10) -> Solution1D:
+def solve(model: BoxModel, frequency: float, x, *, rtol: float = 1e-10) -> Solution1D:
     """The exact 1D response (Eq. 7 as an ODE), by integration from the helicotrema.
 
     ``P(L) = 0, P'(L) = 1`` is integrated towards the stapes (the direction in which the
@@ -119,7 +119,7 @@ def solve(model: BoxModel, frequency: float, x, rtol: float = 1e-10) -> Solution
     return Solution1D(x, pressure, -pressure / model.bm_impedance(f, x))
 
 
-def wkb(model: BoxModel, frequency: float, x, launch: str = "uniform") -> Solution1D:
+def wkb(model: BoxModel, frequency: float, x, *, launch: str = "uniform") -> Solution1D:
     """The WKB forward wave ``P = A (k0/k)^(1/2) exp(-i int k dx)`` of the 1D model.
 
     Parameters

@@ -39,7 +39,7 @@ __all__ = ["wavenumbers", "follow"]
 
 
 @limit_threads
-def wavenumbers(model: BoxModel, frequency: float, x: float,
+def wavenumbers(model: BoxModel, frequency: float, x: float, *,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward SAFE wavenumbers at position ``x`` (m), least attenuated first, rad/m.
 
@@ -72,7 +72,8 @@ def wavenumbers(model: BoxModel, frequency: float, x: float,
 
 
 @limit_threads
-def follow(model: BoxModel, frequency: float, x, guide, mesh: Mesh | None = None) -> np.ndarray:
+def follow(model: BoxModel, frequency: float, x, guide, *,
+           mesh: Mesh | None = None) -> np.ndarray:
     """The SAFE root nearest ``guide`` (rad/m) at each position ``x`` (m).
 
     ``guide`` is a wave's wavenumber at ``x`` from another method (for example a tracked
@@ -84,6 +85,6 @@ def follow(model: BoxModel, frequency: float, x, guide, mesh: Mesh | None = None
         raise ValueError(f"guide must have the shape of x {x.shape}, got {guide.shape}")
     out = np.empty(len(x), dtype=complex)
     for i, (xi, g) in enumerate(zip(x, guide, strict=True)):
-        k = wavenumbers(model, frequency, xi, mesh)
+        k = wavenumbers(model, frequency, xi, mesh=mesh)
         out[i] = k[np.argmin(np.abs(k - g))]
     return out

@@ -54,7 +54,7 @@ def phase_integral(x, k) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def bm_velocity(x, k, v0: complex = 1.0) -> np.ndarray:
+def bm_velocity(x, k, *, v0: complex = 1.0) -> np.ndarray:
     """WKB modal BM velocity with the 1D amplitude law ``v ~ k^{3/2} exp(-i int k)``.
 
     Parameters
@@ -115,7 +115,7 @@ def stapes_amplitudes(waves: Waves) -> np.ndarray:
     return np.linalg.solve(waves.q_forward[0], q_s)
 
 
-def bm_velocity_flux(waves: Waves, column: int = 0, v0: complex | None = None) -> np.ndarray:
+def bm_velocity_flux(waves: Waves, *, column: int = 0, v0: complex | None = None) -> np.ndarray:
     """WKB modal BM velocity of one tracked WFE wave, with the flux (symplectic) law.
 
     Parameters
@@ -196,7 +196,7 @@ def backward_leak(x, k) -> np.ndarray:
     return 20 * np.log10(np.abs(eps) / np.abs(2 - 1j * eps))
 
 
-def iteration_gains(waves: Waves, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def iteration_gains(waves: Waves, *, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Linear gains of the WKB-normalisation iteration for one wave, along x.
 
     The iteration (:func:`cochlea.solvers.decomposition.wkb_normalise`) sets each wave's

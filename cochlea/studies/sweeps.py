@@ -308,7 +308,7 @@ def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float,
     from ..discretisation.segments import segment_stiffness, with_plate
 
     seg = (segment_stiffness(model, frequency, mesh, centres=[x]) if like is None
-           else with_plate(like, model, [x]))
+           else with_plate(model, like, centres=[x]))
     n_waves = SEGMENT_WAVES if mesh.n_face > fe.MODES_FROM else None
     return wfe.analyse(seg, track=False, n_waves=n_waves).k[0]
 

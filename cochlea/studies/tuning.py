@@ -272,7 +272,7 @@ def _fe_wkb_chunk(model: BoxModel, frequencies, mesh: Mesh, n: int):
     with limited():
         for f in frequencies:
             seg = segments.segment_stiffness(model, f, mesh)
-            out.append((fe.solve(seg).v_bm[n], wkb.bm_velocity_flux(wfe.analyse(seg), 0)[n]))
+            out.append((fe.solve(seg).v_bm[n], wkb.bm_velocity_flux(wfe.analyse(seg), column=0)[n]))
     return np.array(out).reshape(-1, 2)
 
 
