@@ -118,9 +118,9 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
         "wfe.analyse, active partition (Zweig, gain 0.1)":
             lambda: wfe.analyse(active, FREQUENCY, mesh),
         "statespace.growth_rate (1D, 100 cells, Pade 8)":
-            lambda: statespace.growth_rate(model_1d, 100, 8),
+            lambda: statespace.growth_rate(model_1d, n=100, order=8),
         "coupled_plate.wavenumbers (one section, ratio 0.1)":
-            lambda: coupled_plate.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh),
+            lambda: coupled_plate.wavenumbers(MODEL, FREQUENCY, 25e-3, 0.1, mesh=mesh),
         "coupled FE, joined BM (faces + solve, ratio 1)":
             lambda: coupled_plate.solve(coupled_plate.faces(MODEL, FREQUENCY, 1.0, mesh)),
         "coupled WFE, joined BM (faces + analyse, ratio 1)":
@@ -271,7 +271,7 @@ def convergence_case(sections=SECTIONS, nx: int = 512) -> dict:
     (the book's convergence chapter stops at 32 x 16; this adds 64 x 32), with its wall
     time."""
     t0 = time.perf_counter()
-    c = convergence.across_sections(MODEL, FREQUENCY, sections, nx=nx)
+    c = convergence.across_sections(MODEL, FREQUENCY, sections=sections, nx=nx)
     return {"wall_s": time.perf_counter() - t0, "sections": [list(s) for s in sections],
             "labels": c.labels(), "n_face": c.n_face.tolist(),
             **{name: getattr(c, name).tolist() for name in c.QUANTITIES},

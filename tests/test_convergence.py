@@ -9,12 +9,13 @@ from cochlea import Mesh, convergence, plotting, segments, wfe
 
 @pytest.fixture(scope="module")
 def across():
-    return convergence.across_sections(FE_READING, 1000.0, ((2, 2, 2), (4, 4, 4), (8, 8, 8)))
+    return convergence.across_sections(FE_READING, 1000.0,
+                                       sections=((2, 2, 2), (4, 4, 4), (8, 8, 8)))
 
 
 @pytest.fixture(scope="module")
 def along():
-    return convergence.along_x(FE_READING, 1000.0, (512, 1024, 2048))
+    return convergence.along_x(FE_READING, 1000.0, nxs=(512, 1024, 2048))
 
 
 def test_across_sections_structure(across):
@@ -64,18 +65,19 @@ def test_convergence_figure_has_a_panel_per_study(across, along):
 
 
 @pytest.mark.parametrize("call, error, pattern", [
-    (lambda: convergence.across_sections(FE_READING, 1000.0, ((4, 4, 4), (8, 8, 8))),
+    (lambda: convergence.across_sections(FE_READING, 1000.0, sections=((4, 4, 4), (8, 8, 8))),
      ValueError, r"sections must be at least three \(ny_bm, ny_rest, nz\) triples"),
-    (lambda: convergence.across_sections(FE_READING, 1000.0, ((1, 1, 1), (2, 2, 2), (3, 3, 3))),
+    (lambda: convergence.across_sections(FE_READING, 1000.0,
+                                         sections=((1, 1, 1), (2, 2, 2), (3, 3, 3))),
      ValueError, r"sections must each be twice as fine as the one before"),
     (lambda: convergence.across_sections(FE_READING, 1000.0, nx=1), ValueError,
      r"nx must be an integer >= 2"),
     (lambda: convergence.across_sections(None), TypeError, r"model must be a BoxModel"),
     (lambda: convergence.across_sections(FE_READING, -1.0), ValueError, r"frequency"),
-    (lambda: convergence.along_x(FE_READING, 1000.0, (512, 1024)), ValueError,
+    (lambda: convergence.along_x(FE_READING, 1000.0, nxs=(512, 1024)), ValueError,
      r"nxs must be at least three integers, each twice the one before, got \(512, 1024\)"),
-    (lambda: convergence.along_x(FE_READING, 1000.0, (512, 1024, 2048), (4, 4)), ValueError,
-     r"section must be an \(ny_bm, ny_rest, nz\) triple"),
+    (lambda: convergence.along_x(FE_READING, 1000.0, nxs=(512, 1024, 2048), section=(4, 4)),
+     ValueError, r"section must be an \(ny_bm, ny_rest, nz\) triple"),
     (lambda: plotting.convergence([]), TypeError, r"studies must be a non-empty list"),
     (lambda: plotting.convergence(["c"]), TypeError, r"studies\[0\] must be a"),
 ])

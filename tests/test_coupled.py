@@ -41,7 +41,8 @@ def test_in_vacuo_plate_wave_converges_to_the_strip():
     bending = float(model.stiffness(x)) / (math.pi / model.bm_width) ** 4
     strip = plate_strip.PlateStrip(ratio, model.bm_width, model.bm_mass, bending)
     exact = plate_strip.closed_form(strip, 1000.0)[0]
-    errors = [np.abs(coupled_plate.wavenumbers(model, 1000.0, x, ratio, Mesh(ny_bm=ny, ny_rest=4))
+    errors = [np.abs(coupled_plate.wavenumbers(model, 1000.0, x, ratio,
+                                               mesh=Mesh(ny_bm=ny, ny_rest=4))
                      / exact - 1).min() for ny in (4, 8, 16)]
     # observed 2.0e-4, 1.3e-5, 8.0e-7: the cubic beam across y, fourth order
     assert errors[-1] < 2e-6 and all(a > 10 * b for a, b in zip(errors, errors[1:],
@@ -69,7 +70,7 @@ def test_the_section_has_every_finite_root(ratio, mesh):
     """det(Q0 + K Q1 + K^2 Q2) has degree n_face + 2 n_beam in K = k^2 when ratio > 0 (the
     plate's unknowns quadratic, the fluid's linear) and n_face at ratio 0 (Q1's rank): the
     linearisation in (b, f, K b) keeps them all and adds no spurious root."""
-    k = coupled_plate.wavenumbers(MODEL, 1000.0, 20e-3, ratio, mesh)
+    k = coupled_plate.wavenumbers(MODEL, 1000.0, 20e-3, ratio, mesh=mesh)
     n_beam = len(coupled_plate.beam_matrices(MODEL.bm_width, mesh.ny_bm)[0])
     assert len(k) == mesh.n_face + (2 * n_beam if ratio > 0 else 0)
     assert np.all(np.isfinite(k)) and np.all(k.imag <= 0)
@@ -96,9 +97,9 @@ def test_wfe_with_plate_unknowns_on_the_face_converges_to_the_section(ratio, x):
     assert np.all(errors[:-1] > 3 * errors[1:]), errors
     if ratio > 0:
         for mesh, bound in ((Mesh(), 2e-2), (Mesh(ny_bm=8, ny_rest=8), 6e-3)):
-            ks = coupled_plate.wavenumbers(MODEL, 1000.0, x, ratio, mesh)
+            ks = coupled_plate.wavenumbers(MODEL, 1000.0, x, ratio, mesh=mesh)
             plate = ks[coupled_plate.propagating(ks)][0]                    # the flexural wave
-            k = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, x, ratio, mesh,
+            k = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, x, ratio, mesh=mesh,
                                         length=MODEL.bm_width / (4 * mesh.ny_bm))
             assert np.abs(k / plate - 1).min() < bound
 
@@ -197,10 +198,11 @@ def test_the_joined_models_segment_waves_are_the_uniform_segments(joined, x):
     section's SAFE limit is tested above; the slow wave and the flexural wave to 1e-9."""
     faces, _, waves, _ = joined
     n = int(np.argmin(np.abs(faces.x - x)))
-    k_one = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID, length=faces.delta)
+    k_one = coupled_plate.wfe_wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, mesh=GRID,
+                                          length=faces.delta)
     for k in waves.k[n][np.abs(waves.lam[n]) > 0.1]:
         assert np.abs(k_one / k - 1).min() < 1e-9
-    section = coupled_plate.wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, GRID)
+    section = coupled_plate.wavenumbers(MODEL, 1000.0, faces.x[n], 1.0, mesh=GRID)
     prop = section[coupled_plate.propagating(section)]
     # the propagating wave (slow basally, flexural apically): within the Delta^2 error of
     # the WFE and the plate's error across its 4 elements (2 %, the bound tested above)

@@ -75,13 +75,13 @@ def test_discretised_model_converges_to_the_exact_1d_response(gain):
     model = _zweig(gain)
     errors = []
     for n in (100, 200, 400):
-        x, v = statespace.frequency_response(model, 1000.0, n)
+        x, v = statespace.frequency_response(model, 1000.0, n=n)
         ref = onedim.solve(model, 1000.0, x).v_bm
         errors.append(np.abs(v - ref).max() / np.abs(ref).max())
     # observed 8.7e-2, 2.2e-2, 5.4e-3 (passive; active alike): bounds 1 %, 3.5x per halving
     assert errors[-1] < 1e-2 and all(a > 3.5 * b for a, b in zip(errors, errors[1:],
                                                                     strict=False)), errors
     # the Padé delay of the state space against the exact one: observed 4e-4 (order 8)
-    _, v8 = statespace.frequency_response(model, 1000.0, 200, order=8)
-    _, v_exact = statespace.frequency_response(model, 1000.0, 200)
+    _, v8 = statespace.frequency_response(model, 1000.0, n=200, order=8)
+    _, v_exact = statespace.frequency_response(model, 1000.0, n=200)
     assert np.abs(v8 - v_exact).max() < 1e-3 * np.abs(v_exact).max()

@@ -133,7 +133,7 @@ def test_tuning_map_equals_tuning_at_each_place(serial):
 
 @pytest.fixture(scope="module")
 def fe_wkb():
-    return tuning.fe_and_wkb(FE_READING, FREQS, 15e-3, SMALL)
+    return tuning.fe_and_wkb(FE_READING, FREQS, 15e-3, mesh=SMALL)
 
 
 def test_fe_and_wkb_shares_the_fe_sweep(fe_wkb, serial):
@@ -158,7 +158,7 @@ def test_fe_and_wkb_matches_the_wkb_of_the_waves(fe_wkb):
 
 def test_fe_and_wkb_on_a_process_pool_equals_serial(fe_wkb):
     with ProcessPoolExecutor(2) as pool:
-        par = tuning.fe_and_wkb(FE_READING, FREQS, 15e-3, SMALL, executor=pool)
+        par = tuning.fe_and_wkb(FE_READING, FREQS, 15e-3, mesh=SMALL, executor=pool)
     # the same LAPACK calls on one BLAS thread: round-off at most
     np.testing.assert_allclose(par.wkb, fe_wkb.wkb, rtol=1e-12, atol=0)
     np.testing.assert_allclose(par.fe, fe_wkb.fe, rtol=1e-12, atol=0)
@@ -196,6 +196,6 @@ def test_fe_and_wkb_on_the_click_mesh_reads_as_on_the_paper_mesh():
     model = study.model("fe_reading")
     on_cheap = model.replace(stiffness_mass=model.bm_mass + study.fe_added_mass(cheap))
     freqs = [800.0, 2000.0]
-    a = tuning.fe_and_wkb(on_cheap, freqs, 15e-3, cheap)
-    b = tuning.fe_and_wkb(model, freqs, 15e-3, PAPER_MESH)
+    a = tuning.fe_and_wkb(on_cheap, freqs, 15e-3, mesh=cheap)
+    b = tuning.fe_and_wkb(model, freqs, 15e-3, mesh=PAPER_MESH)
     np.testing.assert_allclose(a.level_difference(), b.level_difference(), rtol=0, atol=0.5)

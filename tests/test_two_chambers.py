@@ -206,7 +206,7 @@ def test_physiological_drive_is_the_mirrored_model_less_the_compression():
     waves the mirrored drive does not (the BM feels the ends there)."""
     ref = fe.solve(chambers.mirrored(EQUAL), 1000.0, MID)
     res = chambers.solve(EQUAL, 1000.0, MID)
-    factor = chambers.compression_factor(ref, EQUAL)
+    factor = chambers.compression_factor(EQUAL, ref)
     k0l = 2 * math.pi * 1000.0 / PAPER.sound_speed * PAPER.length
     ratio = res.v_bm / ref.v_bm
     far = res.x > 1e-3
@@ -288,9 +288,9 @@ def test_bad_analysis_input():
         chambers.round_window_sweep(EQUAL, 1000.0, [1.0, 0.0], SMALL)
     ref = fe.solve(chambers.mirrored(EQUAL), 1000.0, SMALL)
     with pytest.raises(ValueError, match=r"compression_factor needs equal chambers"):
-        chambers.compression_factor(ref, EQUAL.replace(height_st=0.5e-3))
+        chambers.compression_factor(EQUAL.replace(height_st=0.5e-3), ref)
     with pytest.raises(ValueError, match=r"reference must be the response of mirrored"):
-        chambers.compression_factor(fe.solve(PAPER.replace(height=2e-3), 1000.0, SMALL), EQUAL)
+        chambers.compression_factor(EQUAL, fe.solve(PAPER.replace(height=2e-3), 1000.0, SMALL))
     with pytest.raises(ValueError, match=r"reference must be fe.solve\(mirrored\(model\)"):
         chambers.round_window_sweep(EQUAL, 2000.0, [1.0], SMALL, reference=ref)
     with pytest.raises(ValueError, match=r"the fields split only for equal chambers"):

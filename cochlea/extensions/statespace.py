@@ -162,7 +162,8 @@ def irregularity(n: int, amount: float, seed: int) -> np.ndarray:
     return amount * np.random.default_rng(seed).standard_normal(n)
 
 
-def state_space(model: BoxModel, n: int = 100, order: int = 6, roughness=None) -> StateSpace1D:
+def state_space(model: BoxModel, *, n: int = 100, order: int = 6,
+                roughness=None) -> StateSpace1D:
     """The state-space model of the 1D long-wave box with ``model``'s partition.
 
     Parameters
@@ -237,7 +238,7 @@ def _grid(model: BoxModel, n: int):
 
 
 @limit_threads
-def frequency_response(model: BoxModel, frequency: float, n: int = 100,
+def frequency_response(model: BoxModel, frequency: float, *, n: int = 100,
                        order: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The discretised 1D model's BM velocity per unit stapes velocity at ``frequency``.
 
@@ -281,7 +282,7 @@ def frequency_response(model: BoxModel, frequency: float, n: int = 100,
 
 
 @limit_threads
-def growth_rate(model: BoxModel, n: int = 100, order: int = 6,
+def growth_rate(model: BoxModel, *, n: int = 100, order: int = 6,
                 roughness=None) -> tuple[float, float]:
     """The rightmost eigenvalue's real part (1/s) and frequency ``|Im| / 2 pi`` (Hz).
 
@@ -294,13 +295,13 @@ def growth_rate(model: BoxModel, n: int = 100, order: int = 6,
     >>> bool(rate < 0)
     True
     """
-    ev = state_space(model, n, order, roughness).eigenvalues()
+    ev = state_space(model, n=n, order=order, roughness=roughness).eigenvalues()
     i = int(np.argmax(ev.real))
     return float(ev[i].real), float(abs(ev[i].imag) / (2 * math.pi))
 
 
 @limit_threads
-def stable_gain(model: BoxModel, n: int = 100, order: int = 6, roughness=None,
+def stable_gain(model: BoxModel, *, n: int = 100, order: int = 6, roughness=None,
                 high: float = 2.0, tol: float = 1e-3) -> float:
     """The largest stable Zweig gain of ``model``'s box, by bisection on :func:`growth_rate`.
 
@@ -325,7 +326,7 @@ def stable_gain(model: BoxModel, n: int = 100, order: int = 6, roughness=None,
 
     def rate(g):
         m = model.replace(partition=Zweig(g, part.rho, part.mu))
-        return growth_rate(m, n, order, roughness)[0]
+        return growth_rate(m, n=n, order=order, roughness=roughness)[0]
 
     if rate(high) < 0:
         return high

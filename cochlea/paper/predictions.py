@@ -241,7 +241,7 @@ def propagating_counts(model: BoxModel, frequencies, ratios, x=None,
     x = (np.arange(1e-3, model.length, 2e-3) if x is None
          else check_positions(x, model.length))
     counts = np.array([[[int(coupled_plate.propagating(
-        coupled_plate.wavenumbers(model, f, float(xi), e, mesh)).sum()) for xi in x]
+        coupled_plate.wavenumbers(model, f, float(xi), e, mesh=mesh)).sum()) for xi in x]
         for e in ratios] for f in freqs])
     places = np.array([model.characteristic_place(f) for f in freqs])
     return Propagation(_seal(freqs), _seal(ratios), _seal(x), _seal(places), _seal(counts))

@@ -270,7 +270,7 @@ class Study:
         :class:`~cochlea.model.partition.Zweig`'s defaults, 40 cells, Padé order 8, to 0.004.
         """
         return self._get(("stable_gain",), lambda: statespace.stable_gain(
-            self.model("one_d").replace(partition=Zweig()), 40, 8, tol=4e-3))
+            self.model("one_d").replace(partition=Zweig()), n=40, order=8, tol=4e-3))
 
     def active_change(self, case="analytic") -> predictions.ActiveChange:
         """Eq. (9)'s waves of an analytic case with Zweig's BM at :meth:`stable_gain`.

@@ -328,7 +328,7 @@ class Glide:
         return float(self.frequency[above[0] if side == "rise" else above[-1]])
 
 
-def glide(c: Click, place: int, floor_db: float = -20.0) -> Glide:
+def glide(c: Click, place: int, *, floor_db: float = -20.0) -> Glide:
     """The glide of the instantaneous frequency of ``c``'s response at place index ``place``.
 
     ``floor_db`` (< 0): the part of the response analysed, where its envelope is within

@@ -162,7 +162,7 @@ def _study(model: BoxModel, frequency: float, meshes: list[Mesh], refined: str) 
 
 
 @limit_threads
-def across_sections(model: BoxModel, frequency: float = 1000.0,
+def across_sections(model: BoxModel, frequency: float = 1000.0, *,
                     sections=((4, 4, 4), (8, 8, 8), (16, 16, 16)),
                     nx: int = 512) -> Convergence:
     """:class:`Convergence` across refined cross-sections at ``nx`` segments.
@@ -184,8 +184,8 @@ def across_sections(model: BoxModel, frequency: float = 1000.0,
     The book's convergence chapter runs it on 8 x 4, 16 x 8 and 32 x 16; the sections must
     refine one another:
 
-    >>> across_sections(BoxModel(bm_mass=0.2), 1000.0, ((4, 4, 4), (8, 8, 8), (12, 12, 12)))
-    ... # doctest: +ELLIPSIS
+    >>> across_sections(BoxModel(bm_mass=0.2), 1000.0,
+    ...                 sections=((4, 4, 4), (8, 8, 8), (12, 12, 12)))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     ValueError: sections must each be twice as fine as the one before, got ((4, 4, 4), ...
@@ -208,7 +208,7 @@ def across_sections(model: BoxModel, frequency: float = 1000.0,
 
 
 @limit_threads
-def along_x(model: BoxModel, frequency: float = 1000.0, nxs=(512, 1024, 2048),
+def along_x(model: BoxModel, frequency: float = 1000.0, *, nxs=(512, 1024, 2048),
             section=(4, 4, 4)) -> Convergence:
     """:class:`Convergence` along x: ``nxs`` segments on one cross-section.
 

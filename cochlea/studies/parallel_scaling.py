@@ -257,7 +257,7 @@ def _time_solves(model, freqs, mesh, clock=time.perf_counter) -> float:
 
 
 def serial_overhead(model: BoxModel, frequencies: Iterable[float], mesh: Mesh | None = None,
-                    repeat: int = 3) -> tuple[float, float]:
+                    *, repeat: int = 3) -> tuple[float, float]:
     """A serial sweep's wall time and the sum of its ``fe.solve`` calls, ``(sweep s, solves s)``.
 
     Timed ``repeat`` times each, alternately (the solves first), with BLAS on one thread in

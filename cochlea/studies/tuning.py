@@ -277,7 +277,7 @@ def _fe_wkb_chunk(model: BoxModel, frequencies, mesh: Mesh, n: int):
 
 
 @limit_threads
-def fe_and_wkb(model: BoxModel, frequencies, x: float, mesh: Mesh | None = None, *,
+def fe_and_wkb(model: BoxModel, frequencies, x: float, *, mesh: Mesh | None = None,
                executor=None) -> FEvsWKB:
     """The FE and the slow wave's WKB response at place ``x`` (m) across ``frequencies`` (Hz).
 
@@ -292,7 +292,7 @@ def fe_and_wkb(model: BoxModel, frequencies, x: float, mesh: Mesh | None = None,
     --------
     >>> from cochlea import BoxModel, Mesh
     >>> r = fe_and_wkb(BoxModel(bm_mass=0.2), [500.0, 1000.0], 10e-3,
-    ...                Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
+    ...                mesh=Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1))
     >>> r.fe.shape, round(r.x * 1e3, 2)
     ((2,), 10.05)
     """

@@ -61,7 +61,7 @@ def plane_wavenumber(model: TwoChamberModel, frequency: float, mesh: Mesh | None
 
 
 def rigid_duct_wavenumbers(model: TwoChamberModel, frequency: float, mesh: Mesh | None = None,
-                           which: str = "sv") -> np.ndarray:
+                           *, which: str = "sv") -> np.ndarray:
     """Forward wavenumbers of one chamber's rigid duct on the grid, ``(n_face,)``, rad/m.
 
     The cross-section's modes ``Kyz psi = kappa^2 Myz psi`` (the y-z grid, rigid walls, the
@@ -163,7 +163,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, frequency: float, x, *,
     return np.full(len(x), math.sqrt(k0sq) + 0j), k_slow
 
 
-def compression_factor(reference, model: TwoChamberModel) -> complex:
+def compression_factor(model: TwoChamberModel, reference) -> complex:
     """The mirrored response's factor under the physiological drive, long-wave estimate.
 
     With a pressure-release round window and equal chambers, the stapes' volume velocity
@@ -180,25 +180,25 @@ def compression_factor(reference, model: TwoChamberModel) -> complex:
 
     Parameters
     ----------
+    model : TwoChamberModel
+        Equal chambers, a pressure-release window.
     reference : cochlea.solvers.fe.FEResult
         The mirrored model's response
         (:func:`cochlea.extensions.chambers.model.mirrored`), per unit stapes velocity.
-    model : TwoChamberModel
-        Equal chambers, a pressure-release window.
 
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh, fe
     >>> tc = TwoChamberModel(BoxModel(bm_mass=0.2))
     >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
-    >>> factor = compression_factor(fe.solve(mirrored(tc), 1000.0, mesh), tc)
+    >>> factor = compression_factor(tc, fe.solve(mirrored(tc), 1000.0, mesh))
     >>> bool(abs(factor - 1) < 0.02)
     True
     """
     from ...solvers.fe import FEResult
 
-    check_instance("reference", reference, FEResult, "the FEResult of cochlea.fe.solve")
     check_instance("model", model, TwoChamberModel)
+    check_instance("reference", reference, FEResult, "the FEResult of cochlea.fe.solve")
     if not model.release or model.height_sv != model.height_st:
         raise ValueError("compression_factor needs equal chambers and a pressure-release "
                          f"round window, got heights {model.heights} m, "

@@ -386,7 +386,8 @@ def power_balance(res: TwoChamberResult) -> tuple[float, float]:
 
 @limit_threads
 def round_window_sweep(model: TwoChamberModel, frequency: float, stiffness_ratios,
-                       mesh: Mesh | None = None, reference=None) -> tuple[np.ndarray, np.ndarray]:
+                       mesh: Mesh | None = None, *,
+                       reference=None) -> tuple[np.ndarray, np.ndarray]:
     """The BM response at the mirrored model's peak against the round window's stiffness.
 
     The window is a pure stiffness ``Z_RW = s_RW / (i w)`` with ``s_RW = r s_c`` for each

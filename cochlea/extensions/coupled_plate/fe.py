@@ -197,7 +197,7 @@ class Faces:
 
 
 @limit_threads
-def faces(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None,
+def faces(model: BoxModel, frequency: float, ratio: float, mesh: Mesh | None = None, *,
           centres=None, length: float | None = None) -> Faces:
     """The :class:`Faces` of the box model with its BM joined along x into an orthotropic plate.
 

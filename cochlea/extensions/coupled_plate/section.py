@@ -104,7 +104,7 @@ def _section_inputs(model, frequency, x, ratio, mesh):
 
 
 @limit_threads
-def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
+def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float, *,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward wavenumbers (``Im k <= 0``) of the coupled section at ``x``, rad/m.
 
@@ -162,7 +162,7 @@ def _balanced(qs):
     return [q * c[None, :] for q in qs]
 
 
-def propagating(k, per_wavelength: float = 1.0) -> np.ndarray:
+def propagating(k, *, per_wavelength: float = 1.0) -> np.ndarray:
     """Which waves propagate: those losing less than ``per_wavelength`` nepers a wavelength.
 
     ``2 pi |Im k| / Re k < per_wavelength`` with ``Re k > 0``; ``k`` in rad/m (any shape),
@@ -180,7 +180,7 @@ def propagating(k, per_wavelength: float = 1.0) -> np.ndarray:
 
 
 @limit_threads
-def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
+def propagating_waves(model: BoxModel, frequency: float, x, ratio: float, *,
                       mesh: Mesh | None = None, n_waves: int = 2) -> np.ndarray:
     """The propagating waves (:func:`propagating`) at each position, rad/m, NaN if fewer.
 
@@ -199,7 +199,7 @@ def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
     n_waves = int(n_waves)
     out = np.full((len(x), n_waves), np.nan + 0j)
     for i, xi in enumerate(x):
-        k = wavenumbers(model, frequency, float(xi), ratio, mesh)
+        k = wavenumbers(model, frequency, float(xi), ratio, mesh=mesh)
         k = np.sort_complex(k[propagating(k)])[:n_waves]
         out[i, :len(k)] = k
     return out

@@ -38,7 +38,7 @@ __all__ = ["wfe_wavenumbers", "FaceWaves", "analyse", "decompose"]
 
 
 @limit_threads
-def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
+def wfe_wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float, *,
                     mesh: Mesh | None = None, length: float | None = None) -> np.ndarray:
     """Forward WFE wavenumbers of one segment with the joined plate's unknowns on its faces.
 
