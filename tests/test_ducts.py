@@ -187,7 +187,7 @@ def test_memory_estimate_grows_as_described():
 # ---- cost growth --------------------------------------------------------------------------
 @pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 def test_cost_growth_returns_data():
-    g = quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2)), nx=32)
+    g = quantities.cost_growth(PAPER, 1000.0, sections=((1, 1, 1), (2, 2, 2)), nx=32)
     assert g.n_face.tolist() == [6, 15] and g.seconds.shape == (2,)
     assert np.all(g.seconds > 0) and np.isfinite(g.exponent)
     assert g.method == "modes" and g.nx == 32
@@ -215,9 +215,9 @@ def _bad_calls(seg):
         (lambda: duct_modes.solve_pressure(ds, tolerance=-1.0), ValueError,
          r"tolerance must be >= 0"),
         (lambda: ds.dense(256), ValueError, r"n must be an integer in \[0, 255\], got 256"),
-        (lambda: quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1),)), ValueError,
+        (lambda: quantities.cost_growth(PAPER, 1000.0, sections=((1, 1, 1),)), ValueError,
          r"sections must hold at least two different cross-sections"),
-        (lambda: quantities.cost_growth(PAPER, 1000.0, ((1, 1),)), ValueError,
+        (lambda: quantities.cost_growth(PAPER, 1000.0, sections=((1, 1),)), ValueError,
          r"sections must be \(ny_bm, ny_rest, nz\) triples"),
         (lambda: quantities.cost_growth(PAPER, 1000.0, method="lu"), ValueError,
          r"method must be 'modes' or 'blocks', got 'lu'"),

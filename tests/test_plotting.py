@@ -12,7 +12,7 @@ V = np.exp(-1j * 1e3 * X)
 def test_table1_rows_follow_the_model():
     rows = plotting.table1_rows(BoxModel(length=30e-3))
     assert rows[0] == ("Total length", "$L$", "30 mm")
-    assert len(plotting.table1_markdown().splitlines()) == 14   # header, rule, 12 rows
+    assert len(plotting.table1_markdown(BoxModel()).splitlines()) == 14   # header, rule, 12 rows
 
 
 def test_zero_response_is_drawn_as_minus_infinity():
@@ -24,10 +24,11 @@ def test_zero_response_is_drawn_as_minus_infinity():
 
 @pytest.mark.parametrize("call, error, pattern", [
     (lambda: plotting.table1_rows("model"), TypeError, r"model must be a BoxModel, got str"),
-    (lambda: plotting.table1_markdown(mass_1d=0.0), ValueError, r"mass_1d must be > 0\.0"),
+    (lambda: plotting.table1_markdown(BoxModel(), mass_1d=0.0), ValueError,
+     r"mass_1d must be > 0\.0"),
     (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 3))), ValueError,
      r"k3 must have shape \(8, 2\), got shape \(8, 3\)"),
-    (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 2)), np.ones(7)), ValueError,
+    (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 2)), k1d=np.ones(7)), ValueError,
      r"k1d must have shape \(8,\), got shape \(7,\)"),
     (lambda: plotting.fig2_wavenumbers(X, np.ones((8, 2)), title=3), TypeError,
      r"title must be a string or None"),
@@ -91,7 +92,7 @@ def test_bad_input_names_the_argument(call, error, pattern):
      "labels must be a list or tuple of strings"),
     (lambda: plotting.click_waveforms([0.0, 1.0], [[1, 2, 3]], ["a"]), ValueError,
      r"v must have shape \(1, 2\)"),
-    (lambda: plotting.click_waveforms([0.0, 1.0], [[1, 2]], ["a"], [[1]]), ValueError,
+    (lambda: plotting.click_waveforms([0.0, 1.0], [[1, 2]], ["a"], envelopes=[[1]]), ValueError,
      r"envelopes must have shape \(1, 2\)"),
     (lambda: plotting.click_image([0.0, 1.0], [0.01], [[1, 2]], arrival=[0.01]), TypeError,
      r"arrival must be a pair \(x, t\)"),

@@ -68,7 +68,7 @@ def test_departure():
 def matrix():
     # the paper's mesh: on coarse ones (nx = 64) the segments are too long for the slow wave
     # near its peak and the double eigenvalue of the threshold is not found (a RuntimeError)
-    return quantities.readings_matrix(Study(), [LITERAL, Reading(1, "added")])
+    return quantities.readings_matrix(Study(), readings=[LITERAL, Reading(1, "added")])
 
 
 def test_readings_matrix(matrix):
@@ -87,7 +87,7 @@ def test_readings_matrix(matrix):
     with pytest.raises(ValueError, match="reading must be one of the matrix's readings"):
         m.value("peak place", FIGURES)
     with pytest.raises(ValueError, match="readings must be a non-empty sequence of Reading"):
-        quantities.readings_matrix(s, ["literal"])
+        quantities.readings_matrix(s, readings=["literal"])
 
 
 @pytest.mark.parametrize("call, match", [
@@ -110,7 +110,7 @@ def test_claims_reject_bad_input():
 
 def test_near_field_justifies_comparisons_from_1_mm():
     """NEAR_FIELD: beyond it the least attenuated of the other waves is below exp(-3)."""
-    level = quantities.near_field_decay(Study(), "fe_reading")
+    level = quantities.near_field_decay(Study(), case="fe_reading")
     assert level < 20 * np.log10(np.exp(-3))          # observed -27.6 dB
 
 

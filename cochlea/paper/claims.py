@@ -710,7 +710,7 @@ def _fe_added_vs_exact(study, reading):
                "peak@figures": "not reproduced",
                "peak@1ch-added": "not reproduced"})
 def _peak(study, reading):
-    return q.peak_place(study, reading)
+    return q.peak_place(study, case=reading)
 
 
 def _on_half_mesh(study, reading, quantity):
@@ -722,21 +722,21 @@ def _on_half_mesh(study, reading, quantity):
         # The stiffness is calibrated on the radial mode, so the FE response does not depend
         # on it (segments.radial_eigenvalue); the full FE chapter explains this in prose.
         warnings.simplefilter("ignore", PlateWarning)
-        return quantity(study, reading, half)
+        return quantity(study, case=reading, mesh=half)
 
 
 @claim(sentence="nx256_place", chapter="full_fe",
        meaning="|peak place on 256 segments − on 512|",
        expect={"nx256_place": "reproduced", "nx256_place@figures": "reading"})
 def _nx256_place(study, reading):
-    return abs(q.peak_place(study, reading) - _on_half_mesh(study, reading, q.peak_place))
+    return abs(q.peak_place(study, case=reading) - _on_half_mesh(study, reading, q.peak_place))
 
 
 @claim(sentence="nx256_level", chapter="full_fe",
        meaning="|peak level on 256 segments − on 512|",
        expect={"nx256_level": "reproduced", "nx256_level@figures": "reading"})
 def _nx256_level(study, reading):
-    return abs(q.peak_level(study, reading) - _on_half_mesh(study, reading, q.peak_level))
+    return abs(q.peak_level(study, case=reading) - _on_half_mesh(study, reading, q.peak_level))
 
 
 # ---- Sec. III b --------------------------------------------------------------------------
@@ -820,21 +820,21 @@ def _damping_threshold(study, reading):
        meaning="the tracked slow wave's largest Re k",
        expect={"re_k_peak": "not reproduced", "re_k_peak@figures": "not reproduced"})
 def _peak_re_k1(study, reading):
-    return q.largest_re_k(study, reading)
+    return q.largest_re_k(study, case=reading)
 
 
 @claim(sentence="lambda_min", chapter="wfe",
        meaning="2π / (the slow wave's largest Re k)",
        expect={"lambda_min": "not reproduced", "lambda_min@figures": "not reproduced"})
 def _min_wavelength(study, reading):
-    return float(2 * np.pi / q.largest_re_k(study, reading))
+    return float(2 * np.pi / q.largest_re_k(study, case=reading))
 
 
 @claim(sentence="per_wavelength", chapter="wfe",
        meaning="segments per slow-wave wavelength where it is shortest",
        expect={"per_wavelength": "not reproduced", "per_wavelength@figures": "not reproduced"})
 def _elements_per_wavelength(study, reading):
-    return q.elements_per_wavelength(study, reading)
+    return q.elements_per_wavelength(study, case=reading)
 
 
 @claim(sentence="wkb_22", chapter="wfe",
@@ -843,7 +843,7 @@ def _elements_per_wavelength(study, reading):
                "wkb_22@figures": "not reproduced",
                "wkb_22@1ch-added": "reading"})
 def _wkb_agreement(study, reading):
-    return q.wkb_departure(study, reading, 6.0)
+    return q.wkb_departure(study, case=reading, tol_db=6.0)
 
 
 @claim(sentence="wkb_22", chapter="wfe",
@@ -852,7 +852,7 @@ def _wkb_agreement(study, reading):
                "wkb_22_normalised@figures": "not reproduced",
                "wkb_22_normalised@1ch-added": "reading"})
 def _wkb_agreement_normalised(study, reading):
-    return q.wkb_departure(study, reading, 6.0, normalised=True)
+    return q.wkb_departure(study, case=reading, tol_db=6.0, normalised=True)
 
 
 @claim(sentence="falls_less", chapter="wfe",
@@ -861,7 +861,7 @@ def _wkb_agreement_normalised(study, reading):
 def _fe_falls_less(study, reading):
     r = study.fe(reading)
     v = study.wkb(reading)
-    x0 = q.peak_place(study, reading) * MM
+    x0 = q.peak_place(study, case=reading) * MM
     level = 20 * np.log10(np.abs(r.v_bm))
     lw = 20 * np.log10(np.abs(v))
     fe_fall = np.interp(x0, r.x, level) - np.interp(x0 + MM, r.x, level)
@@ -879,7 +879,7 @@ def _completeness(study, reading):
 
 def _window(study, reading):
     """From 5 mm (past the base, where the WKB parameter exceeds 1) to the FE peak, m."""
-    return 5 * MM, q.peak_place(study, reading) * MM
+    return 5 * MM, q.peak_place(study, case=reading) * MM
 
 
 @claim(sentence="wave1_wkb", chapter="decomposition",
@@ -899,7 +899,7 @@ def _wave1_vs_wkb(study, reading):
                "wave2_takeover@figures": "not reproduced",
                "wave2_takeover@1ch-added": "reading"})
 def _wave2_takes_over(study, reading):
-    return q.wave2_takeover(study, reading)
+    return q.wave2_takeover(study, case=reading)
 
 
 @claim(sentence="backward_10_20", chapter="decomposition",
@@ -907,7 +907,7 @@ def _wave2_takes_over(study, reading):
                "WFE eigenvectors)",
        expect={"backward_level": "reproduced", "backward_level@figures": "reading"})
 def _backward_level(study, reading):
-    return q.backward_level(study, reading)
+    return q.backward_level(study, case=reading)
 
 
 @claim(sentence="backward_phase", chapter="decomposition",

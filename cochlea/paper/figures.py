@@ -26,7 +26,7 @@ def _study(study) -> Study:
     return check_instance("study", study, Study, "a cochlea.Study")
 
 
-def fig2_data(study: Study, case: str = "analytic_reading", order: str = "attenuation"):
+def fig2_data(study: Study, *, case: str = "analytic_reading", order: str = "attenuation"):
     """``(x, k3, k1d)`` of Fig. 2: roots of Eq. (9) labelled by ``order``, and the 1D root.
 
     ``order``: ``"attenuation"`` (least attenuated first at each x) or ``"continuous"``
@@ -51,7 +51,7 @@ def fig2_data(study: Study, case: str = "analytic_reading", order: str = "attenu
     return x, k3, dispersion.wavenumber_1d(study.model("one_d"), study.frequency, x)
 
 
-def fig5_data(study: Study, case: str = "fe_reading"):
+def fig5_data(study: Study, *, case: str = "fe_reading"):
     """``(waves, columns, radial shapes)`` of Fig. 5: the five selected waves.
 
     Each wave's radial BM velocity shape is taken at its place of largest ``Re k``.
@@ -72,7 +72,7 @@ def fig5_data(study: Study, case: str = "fe_reading"):
     return w, cols, shapes
 
 
-def fig6_data(study: Study, case: str = "fe_reading", x: float = 20e-3):
+def fig6_data(study: Study, x: float = 20e-3, *, case: str = "fe_reading"):
     """Pressure shapes ``(n_face, 5)`` of the five waves in the segment nearest ``x`` (m).
 
     ``x`` within ``[0, L]`` of the case's model.
@@ -85,7 +85,7 @@ def fig6_data(study: Study, case: str = "fe_reading", x: float = 20e-3):
     (8, 5)
     """
     check_real("x", x, 0.0, _study(study).model(case).length)
-    w, cols, _ = fig5_data(study, case)
+    w, cols, _ = fig5_data(study, case=case)
     n = int(np.argmin(np.abs(w.x - x)))
     return w.phi[n][:, cols]
 
@@ -109,10 +109,11 @@ def make(name: str, study: Study):
     if name == "fig1":
         return plotting.fig1_box_model()
     if name == "fig2":
-        return plotting.fig2_wavenumbers(*fig2_data(study))
+        x, k3, k1d = fig2_data(study)
+        return plotting.fig2_wavenumbers(x, k3, k1d=k1d)
     if name == "fig3":
         r = study.fe("fe_reading")
-        return plotting.fig3_response(r.x, r.v_bm, study.wkb("fe_reading"))
+        return plotting.fig3_response(r.x, r.v_bm, v_wkb=study.wkb("fe_reading"))
     if name == "fig4":
         return plotting.fig4_segment()
     if name == "fig5":

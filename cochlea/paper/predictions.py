@@ -210,7 +210,7 @@ class Propagation:
         return first
 
 
-def propagating_counts(model: BoxModel, frequencies, ratios, x=None,
+def propagating_counts(model: BoxModel, frequencies, ratios, x=None, *,
                        mesh: Mesh | None = None) -> Propagation:
     """Count the propagating waves of the cross-section with the BM joined along x.
 

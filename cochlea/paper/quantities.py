@@ -48,7 +48,7 @@ NEAR_FIELD = 1e-3
 BASAL_WINDOW = (5e-3, 15e-3)
 
 
-def near_field_decay(study, case="fe_reading") -> float:
+def near_field_decay(study, *, case="fe_reading") -> float:
     """Level of the least attenuated non-slow wave at :data:`NEAR_FIELD`, dB re its launch.
 
     ``20 log10 exp(-|Im k_2| x)`` at ``x = NEAR_FIELD`` with wave 2's basal ``Im k``.
@@ -57,7 +57,7 @@ def near_field_decay(study, case="fe_reading") -> float:
     return float(20 * np.log10(np.exp(-abs(k2.imag) * NEAR_FIELD)))
 
 
-def departure(x, v_a, v_b, tol_db: float, start: float = NEAR_FIELD) -> float:
+def departure(x, v_a, v_b, tol_db: float, *, start: float = NEAR_FIELD) -> float:
     """First place beyond ``start`` where ``|20 log10 |v_a / v_b||`` exceeds ``tol_db``, m.
 
     Linear interpolation between the samples that straddle the tolerance. ``nan`` if the
@@ -90,19 +90,19 @@ def departure(x, v_a, v_b, tol_db: float, start: float = NEAR_FIELD) -> float:
     return float(x0 + (tol_db - d0) / (d1 - d0) * (x1 - x0))
 
 
-def peak_place(study, case="fe_reading", mesh: Mesh | None = None) -> float:
+def peak_place(study, *, case="fe_reading", mesh: Mesh | None = None) -> float:
     """Place of the FE response peak, mm (parabolic in dB, :func:`cochlea.solvers.fe.peak`)."""
     r = study.fe(case, mesh=mesh)
     return fe.peak(r.x, r.v_bm)[0] / MM
 
 
-def peak_level(study, case="fe_reading", mesh: Mesh | None = None) -> float:
+def peak_level(study, *, case="fe_reading", mesh: Mesh | None = None) -> float:
     """Level of the FE response peak, dB re the stapes velocity."""
     r = study.fe(case, mesh=mesh)
     return fe.peak(r.x, r.v_bm)[1]
 
 
-def wkb_departure(study, case="fe_reading", tol_db: float = 6.0,
+def wkb_departure(study, *, case="fe_reading", tol_db: float = 6.0,
                   normalised: bool = False) -> float:
     """Where the WKB slow wave (Fig. 3) departs from the FE response by ``tol_db``, mm.
 
@@ -118,7 +118,7 @@ def wkb_departure(study, case="fe_reading", tol_db: float = 6.0,
     return departure(r.x, r.v_bm, v, tol_db) / MM
 
 
-def wave2_takeover(study, case="fe_reading") -> float:
+def wave2_takeover(study, *, case="fe_reading") -> float:
     """First place beyond the near field where wave 2's contribution exceeds wave 1's, mm.
 
     ``nan`` if it never does.
@@ -128,10 +128,10 @@ def wave2_takeover(study, case="fe_reading") -> float:
     return float(d.x[over[0]] / MM) if len(over) else float("nan")
 
 
-def takeover_below_peak(study, case="fe_reading") -> float:
+def takeover_below_peak(study, *, case="fe_reading") -> float:
     """How far the FE response is below its peak where wave 2 takes over, dB."""
     r = study.fe(case)
-    x = wave2_takeover(study, case) * MM
+    x = wave2_takeover(study, case=case) * MM
     level = 20 * np.log10(np.abs(r.v_bm))
     return float(fe.peak(r.x, r.v_bm)[1] - np.interp(x, r.x, level))
 
@@ -147,25 +147,25 @@ def damping_threshold(study, case="fe_reading", mesh: Mesh | None = None) -> flo
     return study.exceptional_point(case, mesh).damping_ratio
 
 
-def largest_re_k(study, case="fe_reading", mesh: Mesh | None = None) -> float:
+def largest_re_k(study, *, case="fe_reading", mesh: Mesh | None = None) -> float:
     """The tracked slow wave's largest ``Re k`` along the cochlea, 1/mm."""
     return float(study.waves(case, mesh=mesh).k[:, 0].real.max() * MM)
 
 
-def elements_per_wavelength(study, case="fe_reading") -> float:
+def elements_per_wavelength(study, *, case="fe_reading") -> float:
     """Segments per slow-wave wavelength where the slow wave is shortest."""
     w = study.waves(case)
     return float(2 * np.pi / w.k[:, 0].real.max() / w.delta)
 
 
-def backward_level(study, case="fe_reading") -> float:
+def backward_level(study, *, case="fe_reading") -> float:
     """Median level of the forward slow wave above the backward one, 5 mm to the peak, dB.
 
     The plain WFE eigenvectors (Eq. 37). From 5 mm: past the base, where the WKB parameter
     exceeds 1 and the split is not meaningful.
     """
     d = study.decomposition(case)
-    return d.backward_level((5 * MM, peak_place(study, case) * MM))
+    return d.backward_level((5 * MM, peak_place(study, case=case) * MM))
 
 
 # ---- the readings matrix --------------------------------------------------------------
@@ -295,31 +295,34 @@ def html_table(head, rows, widths, *, bold=None, raw_last: bool = False,
 
 
 def _rows():
-    """(label, unit, the key of the paper's sentence or None, compute)."""
+    """(label, unit, the key of the paper's sentence or None, compute(study, case=reading))."""
     return [
         ("peak place", "mm", "peak_22", peak_place),
         ("peak level", "dB", None, peak_level),
-        ("WKB departs from FE by 3 dB", "mm", "wkb_22", lambda s, r: wkb_departure(s, r, 3.0)),
-        ("WKB departs from FE by 6 dB", "mm", "wkb_22", lambda s, r: wkb_departure(s, r, 6.0)),
+        ("WKB departs from FE by 3 dB", "mm", "wkb_22",
+         lambda s, case: wkb_departure(s, case=case, tol_db=3.0)),
+        ("WKB departs from FE by 6 dB", "mm", "wkb_22",
+         lambda s, case: wkb_departure(s, case=case, tol_db=6.0)),
         ("WKB departs by 3 dB, normalised at 1 mm", "mm", "wkb_22",
-         lambda s, r: wkb_departure(s, r, 3.0, normalised=True)),
+         lambda s, case: wkb_departure(s, case=case, tol_db=3.0, normalised=True)),
         ("WKB departs by 6 dB, normalised at 1 mm", "mm", "wkb_22",
-         lambda s, r: wkb_departure(s, r, 6.0, normalised=True)),
+         lambda s, case: wkb_departure(s, case=case, tol_db=6.0, normalised=True)),
         ("wave 2 first exceeds wave 1", "mm", "peak_22", wave2_takeover),
         ("FE level there below the peak", "dB", None, takeover_below_peak),
         ("damping threshold", "", "zeta", damping_threshold),
-        ("grid added mass", "kg/m²", None, lambda s, r: s.fe_added_mass(chambers=r.chambers)),
+        ("grid added mass", "kg/m²", None,
+         lambda s, case: s.fe_added_mass(chambers=case.chambers)),
         ("Eq. (8) added mass", "kg/m²", "added_mass",
-         lambda s, r: added_mass(BoxModel(chambers=r.chambers), method="eq8")),
+         lambda s, case: added_mass(BoxModel(chambers=case.chambers), method="eq8")),
         ("exact 3D added mass", "kg/m²", None,
-         lambda s, r: added_mass(BoxModel(chambers=r.chambers), method="series")),
+         lambda s, case: added_mass(BoxModel(chambers=case.chambers), method="series")),
         ("slow wave's largest Re k", "1/mm", "re_k_peak", largest_re_k),
         ("backward slow wave below forward", "dB", "backward_10_20", backward_level),
     ]
 
 
 def _column(study, reading) -> list[float]:
-    return [row[3](study, reading) for row in _rows()]
+    return [row[3](study, case=reading) for row in _rows()]
 
 
 def _remote_column(frequency, mesh, reading) -> list[float]:
@@ -328,7 +331,7 @@ def _remote_column(frequency, mesh, reading) -> list[float]:
     return _column(Study(frequency, mesh), reading)
 
 
-def readings_matrix(study, readings=READINGS, executor=None,
+def readings_matrix(study, *, readings=READINGS, executor=None,
                     progress: bool = False) -> ReadingsMatrix:
     """Every quantity the verdicts rest on, under every reading (the report's table).
 
@@ -431,7 +434,8 @@ def _slow_wave_window(model, frequency, mesh: Mesh, guide_x, guide_k, x0: float,
     return centres, waves.k[:, j]
 
 
-def re_k_convergence(study, case="fe_reading", nxs=(512, 1024, 2048, 4096)) -> ReKConvergence:
+def re_k_convergence(study, *, case="fe_reading",
+                     nxs=(512, 1024, 2048, 4096)) -> ReKConvergence:
     """:class:`ReKConvergence` of a case on meshes with ``nxs`` segments (same cross-section).
 
     The coarsest mesh is analysed along the whole cochlea (the slow wave tracked from the
@@ -473,14 +477,14 @@ def re_k_convergence(study, case="fe_reading", nxs=(512, 1024, 2048, 4096)) -> R
                           float(ks.real.max() / 1e3))
 
 
-def median_level_difference(x, v_a, v_b, window=BASAL_WINDOW) -> float:
+def median_level_difference(x, v_a, v_b, *, window=BASAL_WINDOW) -> float:
     """Median of ``20 log10 |v_a / v_b|`` over ``window`` (m), dB."""
     x = np.asarray(x)
     sel = (x > window[0]) & (x < window[1])
     return float(np.median(20 * np.log10(np.abs(np.asarray(v_a)[sel] / np.asarray(v_b)[sel]))))
 
 
-def launch_offsets(model: BoxModel, frequency: float, n: int = 1401) -> dict[str, float]:
+def launch_offsets(model: BoxModel, frequency: float, *, n: int = 1401) -> dict[str, float]:
     """How far a WKB wave launched at the stapes lies above the exact 1D response, dB.
 
     For the 1D model ``model`` (:mod:`cochlea.solvers.onedim`), medians over 5-15 mm:
@@ -508,7 +512,7 @@ def launch_offsets(model: BoxModel, frequency: float, n: int = 1401) -> dict[str
     return out
 
 
-def iteration_study(model: BoxModel, frequency: float, length_scales, place: float = 21e-3,
+def iteration_study(model: BoxModel, frequency: float, length_scales, *, place: float = 21e-3,
                     mesh: Mesh | None = None) -> list[dict]:
     """The WKB-normalisation iteration of the slow wave in cochleae of different map scales.
 
@@ -599,7 +603,7 @@ def growth_exponent(n, cost) -> float:
     return float(np.polyfit(np.log(n), np.log(cost), 1)[0])
 
 
-def cost_growth(model: BoxModel, frequency: float,
+def cost_growth(model: BoxModel, frequency: float, *,
                 sections=((2, 2, 2), (4, 4, 4), (8, 8, 8)), method: str = "modes",
                 nx: int = 512, repeat: int = 1) -> CostGrowth:
     """Measure ``fe.solve`` against the cross-section and fit the growth exponent.
@@ -625,7 +629,7 @@ def cost_growth(model: BoxModel, frequency: float,
     >>> from cochlea.paper.quantities import cost_growth
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore")          # nx = 64: coarse (PlateWarning)
-    ...     g = cost_growth(BoxModel(bm_mass=0.2), 1000.0, ((1, 1, 1), (2, 2, 2)), nx=64)
+    ...     g = cost_growth(BoxModel(bm_mass=0.2), 1000.0, sections=((1, 1, 1), (2, 2, 2)), nx=64)
     >>> g.n_face.tolist(), bool(np.isfinite(g.exponent))
     ([6, 15], True)
     """

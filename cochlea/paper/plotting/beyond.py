@@ -22,7 +22,7 @@ def _curve_sets(name: str, sets, n: int) -> list[np.ndarray]:
     return [_curve(f"{name}[{i}]", v, n) for i, v in enumerate(sets)]
 
 
-def active_wavenumbers(x, wave1, wave2, labels, xmax: float | None = None) -> Figure:
+def active_wavenumbers(x, wave1, wave2, labels, *, xmax: float | None = None) -> Figure:
     """Imaginary parts of waves 1 and 2 (1/mm) against x (mm), one curve per gain.
 
     ``x`` in m; ``wave1``, ``wave2``: one complex array (rad/m) per gain, ``len(x)`` long;
@@ -60,7 +60,7 @@ def active_wavenumbers(x, wave1, wave2, labels, xmax: float | None = None) -> Fi
     return fig
 
 
-def active_responses(x, responses, labels, floor_db: float = -60.0) -> Figure:
+def active_responses(x, responses, labels, *, floor_db: float = -60.0) -> Figure:
     """Level (dB re stapes velocity) of the modal BM velocity against x (mm), per gain.
 
     Examples
@@ -187,7 +187,7 @@ def coupled_waves(x, wave_sets, labels) -> Figure:
     return fig
 
 
-def joined_response(x, responses, labels, x_waves, k, contributions, contribution_labels,
+def joined_response(x, responses, labels, x_waves, k, contributions, contribution_labels, *,
                     marks=None, place: float | None = None, floor_db: float = -60.0,
                     k_label: str = "tracked wave (WFE)") -> Figure:
     """The FE response with the BM joined along x, its tracked wave and its split into waves.

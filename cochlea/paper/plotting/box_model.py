@@ -16,18 +16,18 @@ __all__ = ["table1_rows", "table1_markdown", "fig1_box_model"]
 
 
 # ---- Table 1 ----------------------------------------------------------------------------
-def table1_rows(model: BoxModel | None = None, mass_1d: float = 0.3) -> list[tuple[str, str, str]]:
+def table1_rows(model: BoxModel, *, mass_1d: float = 0.3) -> list[tuple[str, str, str]]:
     """Table 1 as ``(parameter, symbol, value)`` rows, from a :class:`BoxModel` (display units).
 
-    ``model``: a :class:`BoxModel` or ``None`` (Table 1); ``mass_1d``: the 1D BM mass shown,
-    kg/m², > 0.
+    ``model``: a :class:`BoxModel` (``BoxModel()`` is Table 1); ``mass_1d``: the 1D BM mass
+    shown, kg/m², > 0.
 
     Examples
     --------
-    >>> table1_rows()[0]
+    >>> table1_rows(BoxModel())[0]
     ('Total length', '$L$', '35 mm')
     """
-    m = BoxModel() if model is None else check_instance("model", model, BoxModel)
+    m = check_instance("model", model, BoxModel)
     check_real("mass_1d", mass_1d, 0.0, open_low=True)
     return [
         ("Total length", "$L$", f"{m.length / MM:g} mm"),
@@ -46,16 +46,16 @@ def table1_rows(model: BoxModel | None = None, mass_1d: float = 0.3) -> list[tup
     ]
 
 
-def table1_markdown(model: BoxModel | None = None, mass_1d: float = 0.3) -> str:
+def table1_markdown(model: BoxModel, *, mass_1d: float = 0.3) -> str:
     """Table 1 as a Markdown table (arguments as :func:`table1_rows`).
 
     Examples
     --------
-    >>> print(table1_markdown().splitlines()[2])
+    >>> print(table1_markdown(BoxModel()).splitlines()[2])
     | Total length | $L$ | 35 mm |
     """
     lines = ["| Parameter | Symbol | Assumed value |", "| --- | --- | --- |"]
-    lines += [f"| {a} | {b} | {c} |" for a, b, c in table1_rows(model, mass_1d)]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in table1_rows(model, mass_1d=mass_1d)]
     return "\n".join(lines)
 
 

@@ -15,7 +15,7 @@ __all__ = ["chamber_wavenumbers", "chamber_response", "chamber_pressures",
            "round_window_effect"]
 
 
-def chamber_wavenumbers(x, slow, fast, slow_long, fast_long,
+def chamber_wavenumbers(x, slow, fast, slow_long, fast_long, *,
                         labels=("slow wave (WFE, both chambers)", "fast wave (WFE)",
                                 "slow root, long-wave two-duct model",
                                 "fast root, long-wave ($k_0$)")) -> Figure:
@@ -59,8 +59,9 @@ def chamber_wavenumbers(x, slow, fast, slow_long, fast_long,
     return fig
 
 
-def chamber_response(x, v_two, v_mirrored, labels=("both chambers, stapes + round window",
-                                                   "mirrored model")) -> Figure:
+def chamber_response(x, v_two, v_mirrored, *,
+                     labels=("both chambers, stapes + round window",
+                             "mirrored model")) -> Figure:
     """BM response of the two-chamber model against the mirrored one, with the difference.
 
     Three panels against ``x`` (m): both levels (dB re the stapes velocity), the

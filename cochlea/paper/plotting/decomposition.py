@@ -14,7 +14,7 @@ __all__ = ["fig7_decomposition", "backward_waves"]
 
 
 # ---- Fig. 7 -----------------------------------------------------------------------------
-def fig7_decomposition(x, contributions, labels, v_wkb, v_fe, floor_db=-80.0) -> Figure:
+def fig7_decomposition(x, contributions, labels, v_wkb, v_fe, *, floor_db=-80.0) -> Figure:
     """Fig. 7: each selected wave's contribution, the WKB slow wave and the full FE (dB).
 
     ``contributions`` ``(len(x), len(labels))``; ``v_wkb``, ``v_fe`` one value per ``x``.

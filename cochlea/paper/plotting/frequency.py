@@ -57,8 +57,8 @@ def tuning_curves(frequencies, responses, labels) -> Figure:
     return fig
 
 
-def best_frequency_map(x, best, natural, labels=("best frequency (FE)",
-                                                 "natural frequency (Eq. 11)")) -> Figure:
+def best_frequency_map(x, best, natural, *, labels=("best frequency (FE)",
+                                                    "natural frequency (Eq. 11)")) -> Figure:
     """The tonotopic map: best frequency and natural frequency (Hz) against place (m).
 
     Examples
@@ -126,7 +126,7 @@ def _click_data(time, v, rows):
     return time, v
 
 
-def click_waveforms(time, v, labels, envelopes=None) -> Figure:
+def click_waveforms(time, v, labels, *, envelopes=None) -> Figure:
     """Click responses at several places: one trace per place, each scaled to its own peak.
 
     ``time`` (s, increasing), ``v`` (P, N): the waveforms (any unit), ``labels``: one string
@@ -160,7 +160,7 @@ def click_waveforms(time, v, labels, envelopes=None) -> Figure:
     return fig
 
 
-def click_image(time, x, v, arrival=None) -> Figure:
+def click_image(time, x, v, *, arrival=None) -> Figure:
     """Place x time image of the click's travelling wave: ``v`` (P, N) at places ``x`` (m)
     and times ``time`` (s), each place scaled to its own peak (a diverging colour map).
 

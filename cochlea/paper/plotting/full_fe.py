@@ -32,7 +32,7 @@ def _pairs(name: str, items, n: int | None) -> list:
 
 
 # ---- Fig. 3 -----------------------------------------------------------------------------
-def fig3_response(x, v_fe, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor_db=-80.0,
+def fig3_response(x, v_fe, *, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor_db=-80.0,
                   extra=None) -> Figure:
     """Fig. 3: amplitude (dB) and phase (cycles) of the modal BM velocity vs x.
 
@@ -43,7 +43,7 @@ def fig3_response(x, v_fe, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor
     Examples
     --------
     >>> x = np.linspace(0.0, 35e-3, 8)
-    >>> len(fig3_response(x, np.exp(-1j * 1e3 * x), np.exp(-1j * 1e3 * x)).axes)
+    >>> len(fig3_response(x, np.exp(-1j * 1e3 * x), v_wkb=np.exp(-1j * 1e3 * x)).axes)
     2
     """
     x = _positions("x", x)
@@ -75,7 +75,7 @@ def fig3_response(x, v_fe, v_wkb=None, labels=("full FE", "WKB (wave 1)"), floor
     return fig
 
 
-def readings_response(x, responses, labels, x_marks=None) -> Figure:
+def readings_response(x, responses, labels, *, x_marks=None) -> Figure:
     """Modal BM velocity amplitude for several readings of the paper on one axis.
 
     ``responses``: a non-empty list of curves (one value per ``x``), ``labels`` one string
@@ -84,7 +84,8 @@ def readings_response(x, responses, labels, x_marks=None) -> Figure:
     Examples
     --------
     >>> x = np.linspace(0.0, 35e-3, 8)
-    >>> fig = readings_response(x, [np.ones(8), 2 * np.ones(8)], ["a", "b"], [(0.02, "place")])
+    >>> fig = readings_response(x, [np.ones(8), 2 * np.ones(8)], ["a", "b"],
+    ...                         x_marks=[(0.02, "place")])
     >>> len(fig.axes[0].lines)
     3
     """
@@ -112,8 +113,8 @@ def readings_response(x, responses, labels, x_marks=None) -> Figure:
     return fig
 
 
-def place_map(frequencies, peaks, places, labels=("FE response peak",
-                                                  "natural-frequency place")) -> Figure:
+def place_map(frequencies, peaks, places, *, labels=("FE response peak",
+                                                     "natural-frequency place")) -> Figure:
     """Position of the response peak (and of the natural-frequency place) vs frequency.
 
     ``frequencies`` (Hz, > 0), ``peaks`` and ``places`` (m): one value each per frequency;

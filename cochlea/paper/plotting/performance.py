@@ -85,7 +85,7 @@ def section_growth(growths, labels) -> Figure:
     return fig
 
 
-def sweep_scaling(workers, wall, parts, had=None) -> Figure:
+def sweep_scaling(workers, wall, parts, *, had=None) -> Figure:
     """A sweep's wall time and speed-up against the number of workers, with its cost model.
 
     ``workers``: worker counts (integers >= 1, increasing); ``wall``: the measured wall time

@@ -72,7 +72,7 @@ def convergence(studies) -> Figure:
     return fig
 
 
-def slow_wave_sections(waves, labels, nyquist: float | None = None,
+def slow_wave_sections(waves, labels, *, nyquist: float | None = None,
                        window=(20e-3, 35e-3)) -> Figure:
     """The slow wave's ``Re k`` and ``-Im k`` (1/mm) along x on several cross-sections.
 

@@ -13,7 +13,7 @@ from .style import MM, PALETTE, _curve, _labels, _positions
 __all__ = ["fig2_wavenumbers"]
 
 
-def fig2_wavenumbers(x, k3, k1d=None, labels=("wave 1", "wave 2"), title=None) -> Figure:
+def fig2_wavenumbers(x, k3, *, k1d=None, labels=("wave 1", "wave 2"), title=None) -> Figure:
     """Fig. 2: Re and Im of the two forward roots of Eq. (9) vs x; the 1D root dashed.
 
     ``x`` (m), ``k3`` ``(len(x), 2)`` rad/m, ``k1d`` ``(len(x),)`` rad/m or ``None``,
@@ -22,7 +22,7 @@ def fig2_wavenumbers(x, k3, k1d=None, labels=("wave 1", "wave 2"), title=None) -
     Examples
     --------
     >>> x = np.linspace(0.0, 35e-3, 5)
-    >>> fig = fig2_wavenumbers(x, np.ones((5, 2)) * (1e3 - 1e2j), np.ones(5) * 1e3)
+    >>> fig = fig2_wavenumbers(x, np.ones((5, 2)) * (1e3 - 1e2j), k1d=np.ones(5) * 1e3)
     >>> len(fig.axes)
     4
     """
