@@ -10,6 +10,7 @@ import pytest
 
 from cochlea import BoxModel, Mesh, Reading, decomposition, dispersion, fe, segments, wfe
 from cochlea.paper.readings import READINGS
+from cochlea.solvers.added_mass import added_mass
 
 ONE = BoxModel(bm_mass=0.2, chambers=1)
 TWO = BoxModel(bm_mass=0.2)
@@ -29,31 +30,30 @@ def test_chambers_must_be_1_or_2(bad):
 @pytest.mark.parametrize("mesh", [Mesh(nx=8), Mesh(nx=8, ny_bm=8, ny_rest=8, nz=8)])
 def test_grid_added_mass_of_one_chamber_is_half(mesh):
     # Linear in the load factor: exactly half, to round-off.
-    assert segments.added_mass(ONE, mesh) == pytest.approx(
-        segments.added_mass(TWO, mesh) / 2, rel=1e-13)
+    assert added_mass(ONE, mesh) == pytest.approx(added_mass(TWO, mesh) / 2, rel=1e-13)
 
 
 def test_analytic_added_masses_halve():
     assert ONE.added_mass == pytest.approx(TWO.added_mass / 2, rel=1e-15)
-    assert dispersion.added_mass_exact(ONE) == pytest.approx(
-        dispersion.added_mass_exact(TWO) / 2, rel=1e-13)
+    assert added_mass(ONE, method="series") == pytest.approx(
+        added_mass(TWO, method="series") / 2, rel=1e-13)
 
 
 def test_eq9_residual_of_one_chamber_roots():
     model = BoxModel(chambers=1)
     x = np.linspace(0.0, model.length, 301)
-    k = dispersion.wavenumbers_3d(model, x, 1000.0)
-    assert dispersion.eq9_residual(model, x, 1000.0, k).max() < 1e-12   # round-off
+    k = dispersion.wavenumbers_3d(model, 1000.0, x)
+    assert dispersion.eq9_residual(model, 1000.0, x, k).max() < 1e-12   # round-off
     # and they are not the two-chamber roots (Eq. 9's 2 i w rho became i w rho)
-    k2 = dispersion.wavenumbers_3d(BoxModel(), x, 1000.0)
+    k2 = dispersion.wavenumbers_3d(BoxModel(), 1000.0, x)
     assert np.abs(k - k2).max() > 0.1 * np.abs(k2).max()
 
 
 def test_1d_root_scales_with_the_chamber_count():
     # Eq. (7): k^2 = -c i w rho / (h Z_BM), so k(1 chamber) = k(2 chambers) / sqrt(2)
     x = np.linspace(0.0, 35e-3, 11)
-    k1 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3, chambers=1), x, 1000.0)
-    k2 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3), x, 1000.0)
+    k1 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3, chambers=1), 1000.0, x)
+    k2 = dispersion.wavenumber_1d(BoxModel(bm_mass=0.3), 1000.0, x)
     np.testing.assert_allclose(k1, k2 / math.sqrt(2), rtol=1e-14)
 
 
@@ -103,7 +103,7 @@ def test_readings():
     fe_added = Reading(1, "added").model("fe", SMALL)
     assert fe_added.chambers == 1
     assert fe_added.effective_stiffness_mass == pytest.approx(
-        0.2 + segments.added_mass(ONE, SMALL), rel=1e-15)
+        0.2 + added_mass(ONE, SMALL), rel=1e-15)
     assert Reading(2, "1d").model("analytic").effective_stiffness_mass == 0.3
     assert Reading(1, "added").model("analytic").effective_stiffness_mass == pytest.approx(
         0.03 + BoxModel(chambers=1).added_mass)

@@ -180,14 +180,14 @@ def test_memory_estimate_grows_as_described():
     assert 3.7 * 2**30 < blocks < 14.8 * 2**30
     assert modes < 2**30 < blocks
     with pytest.raises(MemoryError, match=r"method='modes' needs less"):
-        duct_modes.check_memory(fine, "blocks", available=2**30)
-    assert duct_modes.check_memory(fine, "modes", available=2**30) == modes
+        duct_modes._check_memory(fine, "blocks", available=2**30)
+    assert duct_modes._check_memory(fine, "modes", available=2**30) == modes
 
 
 # ---- cost growth --------------------------------------------------------------------------
 @pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 def test_cost_growth_returns_data():
-    g = quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1), (2, 2, 2)), nx=32)
+    g = quantities.cost_growth(PAPER, 1000.0, sections=((1, 1, 1), (2, 2, 2)), nx=32)
     assert g.n_face.tolist() == [6, 15] and g.seconds.shape == (2,)
     assert np.all(g.seconds > 0) and np.isfinite(g.exponent)
     assert g.method == "modes" and g.nx == 32
@@ -202,9 +202,9 @@ def _bad_calls(seg):
         (lambda: duct_modes.memory_estimate("mesh", "modes"), TypeError, r"mesh must be a Mesh"),
         (lambda: duct_modes.memory_estimate(SMALL, "dense"), ValueError,
          r"method must be 'modes' or 'blocks', got 'dense'"),
-        (lambda: duct_modes.check_memory(SMALL, "modes", available=-1), ValueError,
+        (lambda: duct_modes._check_memory(SMALL, "modes", available=-1), ValueError,
          r"available must be an integer >= 0, got -1"),
-        (lambda: duct_modes.check_memory(SMALL, "modes", available=1.5), TypeError,
+        (lambda: duct_modes._check_memory(SMALL, "modes", available=1.5), TypeError,
          r"available must be an integer"),
         (lambda: section.duct_basis(None, SMALL), TypeError, r"model must be a BoxModel"),
         (lambda: section.duct_basis(PAPER, "mesh"), TypeError, r"mesh must be a Mesh"),
@@ -215,9 +215,9 @@ def _bad_calls(seg):
         (lambda: duct_modes.solve_pressure(ds, tolerance=-1.0), ValueError,
          r"tolerance must be >= 0"),
         (lambda: ds.dense(256), ValueError, r"n must be an integer in \[0, 255\], got 256"),
-        (lambda: quantities.cost_growth(PAPER, 1000.0, ((1, 1, 1),)), ValueError,
+        (lambda: quantities.cost_growth(PAPER, 1000.0, sections=((1, 1, 1),)), ValueError,
          r"sections must hold at least two different cross-sections"),
-        (lambda: quantities.cost_growth(PAPER, 1000.0, ((1, 1),)), ValueError,
+        (lambda: quantities.cost_growth(PAPER, 1000.0, sections=((1, 1),)), ValueError,
          r"sections must be \(ny_bm, ny_rest, nz\) triples"),
         (lambda: quantities.cost_growth(PAPER, 1000.0, method="lu"), ValueError,
          r"method must be 'modes' or 'blocks', got 'lu'"),

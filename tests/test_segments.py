@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from models import PAPER, SMALL
 
-from cochlea import BoxModel, Mesh, section, segments
+from cochlea import Mesh, section, segments
 from cochlea.model.partition import plate_stiffness
 
 
@@ -36,7 +36,7 @@ def test_with_plate_equals_segment_stiffness(change):
     # only the plate is condensed again: the same operations on the same numbers (exact)
     seg = segments.segment_stiffness(PAPER, 1000.0, SMALL, centres=[5e-3, 9e-3])
     model = PAPER.replace(**change)
-    new = segments.with_plate(seg, model, centres=[20e-3])
+    new = segments.with_plate(model, seg, centres=[20e-3])
     ref = segments.segment_stiffness(model, 1000.0, SMALL, centres=[20e-3])
     assert new.fluid is seg.fluid and new.model == model
     for name in ("x", "fluid", "bm_index", "bm", "recovery", "bending_stiffness"):
@@ -70,7 +70,6 @@ def _bad_calls(seg, res):
         (lambda: segments.plate_modes(PAPER, 3), TypeError, r"mesh must be a Mesh, got int"),
         (lambda: segments.radial_eigenvalue(seg), TypeError,
          r"sl must be a cochlea\.elements\.BMSlice, got Segments"),
-        (lambda: segments.added_mass("model"), TypeError, r"model must be a BoxModel, got str"),
         (lambda: segments.resolve(seg, 1000.0, None, "f"), TypeError,
          r"f\(segments\) takes no frequency"),
         (lambda: segments.resolve(PAPER, None, None, "f"), TypeError,
@@ -87,9 +86,9 @@ def _bad_calls(seg, res):
          r"bm must have shape \(256, 4, 4\)"),
         (lambda: segments.Segments(**{**_fields(seg), "frequency": "1 kHz"}), TypeError,
          r"frequency must be a real number in Hz"),
-        (lambda: segments.with_plate(seg, PAPER.replace(height=2e-3)), ValueError,
+        (lambda: segments.with_plate(PAPER.replace(height=2e-3), seg), ValueError,
          r"with_plate: model differs from the segments' model in height"),
-        (lambda: segments.with_plate(seg, PAPER, centres=[-1e-3]), ValueError,
+        (lambda: segments.with_plate(PAPER, seg, centres=[-1e-3]), ValueError,
          r"centres must lie in \[0, 0\.035\] m"),
         (lambda: segments.with_plate(PAPER, PAPER), TypeError, r"seg must be"),
     ]
@@ -99,26 +98,11 @@ def _fields(seg):
     return {f: getattr(seg, f) for f in seg.__dataclass_fields__}
 
 
-@pytest.mark.parametrize("case", range(23))
+@pytest.mark.parametrize("case", range(22))
 def test_bad_input_names_the_argument(small_segments, small_result, case):
     call, error, pattern = _bad_calls(small_segments, small_result)[case]
     with pytest.raises(error, match=pattern):
         call()
-
-
-@pytest.mark.parametrize("sections", [(4, 4, 4), (2, 6, 3), (16, 16, 16), (32, 32, 32)])
-@pytest.mark.parametrize("chambers", [1, 2])
-def test_added_mass_in_duct_modes_is_the_constrained_solve(sections, chambers):
-    """The duct-mode sum (no plane mode, Kyz diagonal) and the (n_face + 1)-square solve with
-    the zero-mean constraint: the same number to round-off (observed 5e-14), up to 64 x 32."""
-    model, mesh = BoxModel(chambers=chambers), Mesh(512, *sections)
-    fast = segments.added_mass(model, mesh)
-    assert fast == pytest.approx(segments.added_mass(model, mesh, method="dense"), rel=1e-12)
-
-
-def test_added_mass_bad_method():
-    with pytest.raises(ValueError, match=r"method must be 'modes' or 'dense', got 'lu'"):
-        segments.added_mass(BoxModel(), Mesh(), method="lu")
 
 
 def test_the_fluid_part_is_the_kronecker_form_exactly():
@@ -138,7 +122,7 @@ def test_large_slices_are_solved_as_bands_to_round_off(ny_bm):
     seg = segments.segment_stiffness(PAPER, 1000.0, mesh)
     sl = segments.plate_modes(PAPER, mesh)[0]
     assert sl.stiffness.shape[0] > segments.BANDED_FROM            # the banded path
-    alpha = plate_stiffness(PAPER, seg.x, 1000.0) / segments.radial_eigenvalue(sl)
+    alpha = plate_stiffness(PAPER, 1000.0, seg.x) / segments.radial_eigenvalue(sl)
     a = alpha[:, None, None] * sl.stiffness - (2 * np.pi * 1000.0) ** 2 * PAPER.bm_mass * sl.mass
     dense = -PAPER.chambers * np.linalg.solve(a, np.broadcast_to(sl.coupling, (512,) +
                                                                  sl.coupling.shape))

@@ -12,6 +12,7 @@ from models import PAPER, PAPER_MESH, SMALL
 from scipy.optimize import linear_sum_assignment
 
 from cochlea import Mesh, chambers, fe, segments, wfe
+from cochlea.solvers.added_mass import added_mass
 
 EPS = np.finfo(float).eps
 #: A cross-section with structure (2 plate elements, 15 face nodes) whose full two-chamber
@@ -139,7 +140,7 @@ def test_slow_wave_against_the_long_wave_two_duct_model(frequency):
     errors = []
     for mesh in (LONG, Mesh(nx=1024, ny_bm=4, ny_rest=1, nz=1)):
         waves = chambers.analyse(tc, frequency, mesh)
-        _, k_slow = chambers.long_wave_wavenumbers(tc, waves.x, frequency, mesh)
+        _, k_slow = chambers.long_wave_wavenumbers(tc, frequency, waves.x, mesh=mesh)
         long = np.abs(k_slow) * tc.height_sv < 0.3
         assert long.sum() > 50
         errors.append(float(np.max(np.abs(waves.k[long, 0] - k_slow[long])
@@ -153,7 +154,7 @@ def test_slow_wave_pressures_on_the_two_sides():
     O((k H)^2) (at the base at 300 Hz, (kH)^2 ~ 1e-3)."""
     tc = chambers.TwoChamberModel(PAPER, height_st=0.5e-3)
     waves = chambers.analyse(tc, 300.0, LONG)
-    _, k_slow = chambers.long_wave_wavenumbers(tc, waves.x[:1], 300.0, LONG)
+    _, k_slow = chambers.long_wave_wavenumbers(tc, 300.0, waves.x[:1], mesh=LONG)
     ratio = waves.side_ratio()[0, 0]
     assert abs(ratio / (-2.0) - 1) < 2 * (abs(k_slow[0]) * tc.height_sv) ** 2
 
@@ -162,10 +163,10 @@ def test_long_wave_quadratic_roots():
     """The fast root is k0 exactly; for equal chambers the slow root is Eq. (7) plus k0^2."""
     tc = chambers.TwoChamberModel(PAPER)
     x = np.linspace(0, 30e-3, 7)
-    k_fast, k_slow = chambers.long_wave_wavenumbers(tc, x, 1000.0, LONG)
+    k_fast, k_slow = chambers.long_wave_wavenumbers(tc, 1000.0, x, mesh=LONG)
     omega = 2 * math.pi * 1000.0
     np.testing.assert_allclose(k_fast, omega / PAPER.sound_speed, rtol=1e-15)
-    m_a = segments.added_mass(chambers.mirrored(tc), LONG)       # both chambers' near field
+    m_a = added_mass(chambers.mirrored(tc), LONG)       # both chambers' near field
     z = (1j * omega * (PAPER.bm_mass + m_a)
          + PAPER.stiffness(x) * (1 + 2j * PAPER.damping_ratio) / (1j * omega))
     k2 = (omega / PAPER.sound_speed) ** 2 - 2j * omega * PAPER.rho / (PAPER.effective_height * z)
@@ -205,7 +206,7 @@ def test_physiological_drive_is_the_mirrored_model_less_the_compression():
     waves the mirrored drive does not (the BM feels the ends there)."""
     ref = fe.solve(chambers.mirrored(EQUAL), 1000.0, MID)
     res = chambers.solve(EQUAL, 1000.0, MID)
-    factor = chambers.compression_factor(ref, EQUAL)
+    factor = chambers.compression_factor(EQUAL, ref)
     k0l = 2 * math.pi * 1000.0 / PAPER.sound_speed * PAPER.length
     ratio = res.v_bm / ref.v_bm
     far = res.x > 1e-3
@@ -287,9 +288,9 @@ def test_bad_analysis_input():
         chambers.round_window_sweep(EQUAL, 1000.0, [1.0, 0.0], SMALL)
     ref = fe.solve(chambers.mirrored(EQUAL), 1000.0, SMALL)
     with pytest.raises(ValueError, match=r"compression_factor needs equal chambers"):
-        chambers.compression_factor(ref, EQUAL.replace(height_st=0.5e-3))
+        chambers.compression_factor(EQUAL.replace(height_st=0.5e-3), ref)
     with pytest.raises(ValueError, match=r"reference must be the response of mirrored"):
-        chambers.compression_factor(fe.solve(PAPER.replace(height=2e-3), 1000.0, SMALL), EQUAL)
+        chambers.compression_factor(EQUAL, fe.solve(PAPER.replace(height=2e-3), 1000.0, SMALL))
     with pytest.raises(ValueError, match=r"reference must be fe.solve\(mirrored\(model\)"):
         chambers.round_window_sweep(EQUAL, 2000.0, [1.0], SMALL, reference=ref)
     with pytest.raises(ValueError, match=r"the fields split only for equal chambers"):

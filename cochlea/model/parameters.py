@@ -49,7 +49,8 @@ class AboveBaseWarning(UserWarning):
     """
 
 
-def warn_above_base(model: BoxModel, frequency: float, caller: str, stacklevel: int = 2) -> None:
+def warn_above_base(model: BoxModel, frequency: float, caller: str, *,
+                    stacklevel: int = 2) -> None:
     """Warn (:class:`AboveBaseWarning`) if ``frequency`` (Hz) is above ``model``'s base.
 
     ``caller`` names the function in the message; ``stacklevel`` counts from the caller of
@@ -167,7 +168,9 @@ class BoxModel:
     def added_mass(self) -> float:
         """Long-wave fluid added mass ``2 rho (a - b) / h`` of Eq. (8) as k -> 0, kg/m².
 
-        For ``chambers=1``, half of it: ``rho (a - b) / h``.
+        For ``chambers=1``, half of it: ``rho (a - b) / h``. The model's own (Eq. 8) value:
+        the package's one entry point to every added mass (the FE grid's, the exact series,
+        this one) is :func:`cochlea.solvers.added_mass.added_mass` (``method="eq8"`` for this).
         """
         return self.chambers * self.rho * (self.a - self.b) / self.effective_height
 
@@ -216,26 +219,26 @@ class BoxModel:
         """
         return np.sqrt(self.stiffness(x) / self.bm_mass)
 
-    def bm_impedance(self, x, frequency: float) -> np.ndarray:
+    def bm_impedance(self, frequency: float, x) -> np.ndarray:
         """BM impedance per area ``Z_BM = i w m_0 + s/(i w) + r``, Pa s/m (Eq. 10).
 
         Parameters
         ----------
-        x : array_like
-            Positions from the stapes, m, within ``[0, length]``.
         frequency : float
             Driving frequency, Hz.
+        x : array_like
+            Positions from the stapes, m, within ``[0, length]``.
 
         Examples
         --------
-        >>> z = BoxModel().bm_impedance([0.0, 10e-3], 1000.0)
+        >>> z = BoxModel().bm_impedance(1000.0, [0.0, 10e-3])
         >>> z.shape, bool(np.all(z.real > 0))
         ((2,), True)
 
         With a :attr:`partition`, its :meth:`~cochlea.model.partition.Partition.impedance`.
         """
         if self.partition is not None:
-            return self.partition.impedance(self, self._positions(x), frequency)
+            return self.partition.impedance(self, frequency, self._positions(x))
         omega = 2 * math.pi * check_frequency(frequency)
         x = self._positions(x)
         return 1j * omega * self.bm_mass + self.stiffness(x) / (1j * omega) + self.damping(x)

@@ -14,6 +14,8 @@ import warnings
 
 from ..discretisation.segments import PlateWarning
 from ..model.mesh import Mesh
+from ..model.parameters import BoxModel
+from ..solvers.added_mass import added_mass
 from . import quantities as q
 from .claim_registry import claim
 
@@ -24,7 +26,8 @@ __all__: list[str] = []
        meaning="the grid's added mass over Sec. II's (Eq. 8)",
        expect={"fe_added_mass_eq8": "not reproduced"})
 def _fe_added_vs_eq8(study, reading):
-    return q.added_mass_grid(study, reading.chambers) / q.added_mass_eq8(reading.chambers)
+    return (study.fe_added_mass(chambers=reading.chambers)
+            / added_mass(BoxModel(chambers=reading.chambers), method="eq8"))
 
 
 @claim(sentence="fe_added_mass", chapter="full_fe",
@@ -32,7 +35,8 @@ def _fe_added_vs_eq8(study, reading):
                "taken as exact, not Eq. 8)",
        expect={"fe_added_mass_exact": "reproduced"})
 def _fe_added_vs_exact(study, reading):
-    return q.added_mass_grid(study, reading.chambers) / q.added_mass_exact_3d(reading.chambers)
+    return (study.fe_added_mass(chambers=reading.chambers)
+            / added_mass(BoxModel(chambers=reading.chambers), method="series"))
 
 
 @claim(sentence="peak_22", chapter="full_fe",
@@ -41,7 +45,7 @@ def _fe_added_vs_exact(study, reading):
                "peak@figures": "not reproduced",
                "peak@1ch-added": "not reproduced"})
 def _peak(study, reading):
-    return q.peak_place(study, reading)
+    return q.peak_place(study, case=reading)
 
 
 def _on_half_mesh(study, reading, quantity):
@@ -53,18 +57,18 @@ def _on_half_mesh(study, reading, quantity):
         # The stiffness is calibrated on the radial mode, so the FE response does not depend
         # on it (segments.radial_eigenvalue); the full FE chapter explains this in prose.
         warnings.simplefilter("ignore", PlateWarning)
-        return quantity(study, reading, half)
+        return quantity(study, case=reading, mesh=half)
 
 
 @claim(sentence="nx256_place", chapter="full_fe",
        meaning="|peak place on 256 segments − on 512|",
        expect={"nx256_place": "reproduced", "nx256_place@figures": "reading"})
 def _nx256_place(study, reading):
-    return abs(q.peak_place(study, reading) - _on_half_mesh(study, reading, q.peak_place))
+    return abs(q.peak_place(study, case=reading) - _on_half_mesh(study, reading, q.peak_place))
 
 
 @claim(sentence="nx256_level", chapter="full_fe",
        meaning="|peak level on 256 segments − on 512|",
        expect={"nx256_level": "reproduced", "nx256_level@figures": "reading"})
 def _nx256_level(study, reading):
-    return abs(q.peak_level(study, reading) - _on_half_mesh(study, reading, q.peak_level))
+    return abs(q.peak_level(study, case=reading) - _on_half_mesh(study, reading, q.peak_level))

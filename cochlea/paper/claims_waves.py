@@ -103,21 +103,21 @@ def _damping_threshold(study, reading):
        meaning="the tracked slow wave's largest Re k",
        expect={"re_k_peak": "not reproduced", "re_k_peak@figures": "not reproduced"})
 def _peak_re_k1(study, reading):
-    return q.largest_re_k(study, reading)
+    return q.largest_re_k(study, case=reading)
 
 
 @claim(sentence="lambda_min", chapter="wfe",
        meaning="2π / (the slow wave's largest Re k)",
        expect={"lambda_min": "not reproduced", "lambda_min@figures": "not reproduced"})
 def _min_wavelength(study, reading):
-    return float(2 * np.pi / q.largest_re_k(study, reading))
+    return float(2 * np.pi / q.largest_re_k(study, case=reading))
 
 
 @claim(sentence="per_wavelength", chapter="wfe",
        meaning="segments per slow-wave wavelength where it is shortest",
        expect={"per_wavelength": "not reproduced", "per_wavelength@figures": "not reproduced"})
 def _elements_per_wavelength(study, reading):
-    return q.elements_per_wavelength(study, reading)
+    return q.elements_per_wavelength(study, case=reading)
 
 
 @claim(sentence="wkb_22", chapter="wfe",
@@ -126,7 +126,7 @@ def _elements_per_wavelength(study, reading):
                "wkb_22@figures": "not reproduced",
                "wkb_22@1ch-added": "reading"})
 def _wkb_agreement(study, reading):
-    return q.wkb_departure(study, reading, 6.0)
+    return q.wkb_departure(study, case=reading, tol_db=6.0)
 
 
 @claim(sentence="wkb_22", chapter="wfe",
@@ -135,7 +135,7 @@ def _wkb_agreement(study, reading):
                "wkb_22_normalised@figures": "not reproduced",
                "wkb_22_normalised@1ch-added": "reading"})
 def _wkb_agreement_normalised(study, reading):
-    return q.wkb_departure(study, reading, 6.0, normalised=True)
+    return q.wkb_departure(study, case=reading, tol_db=6.0, normalised=True)
 
 
 @claim(sentence="falls_less", chapter="wfe",
@@ -144,7 +144,7 @@ def _wkb_agreement_normalised(study, reading):
 def _fe_falls_less(study, reading):
     r = study.fe(reading)
     v = study.wkb(reading)
-    x0 = q.peak_place(study, reading) * MM
+    x0 = q.peak_place(study, case=reading) * MM
     level = 20 * np.log10(np.abs(r.v_bm))
     lw = 20 * np.log10(np.abs(v))
     fe_fall = np.interp(x0, r.x, level) - np.interp(x0 + MM, r.x, level)
@@ -162,7 +162,7 @@ def _completeness(study, reading):
 
 def _window(study, reading):
     """From 5 mm (past the base, where the WKB parameter exceeds 1) to the FE peak, m."""
-    return 5 * MM, q.peak_place(study, reading) * MM
+    return 5 * MM, q.peak_place(study, case=reading) * MM
 
 
 @claim(sentence="wave1_wkb", chapter="decomposition",
@@ -182,7 +182,7 @@ def _wave1_vs_wkb(study, reading):
                "wave2_takeover@figures": "not reproduced",
                "wave2_takeover@1ch-added": "reading"})
 def _wave2_takes_over(study, reading):
-    return q.wave2_takeover(study, reading)
+    return q.wave2_takeover(study, case=reading)
 
 
 @claim(sentence="backward_10_20", chapter="decomposition",
@@ -190,7 +190,7 @@ def _wave2_takes_over(study, reading):
                "WFE eigenvectors)",
        expect={"backward_level": "reproduced", "backward_level@figures": "reading"})
 def _backward_level(study, reading):
-    return q.backward_level(study, reading)
+    return q.backward_level(study, case=reading)
 
 
 @claim(sentence="backward_phase", chapter="decomposition",

@@ -155,8 +155,8 @@ def active_change(model: BoxModel, frequency: float, gain: float, x=None, *,
     tolerance = check_real("tolerance", tolerance, 0.0, open_low=True)
     x = (np.linspace(0.0, model.length, 801) if x is None
          else check_positions(x, model.length))
-    passive = dispersion.wavenumbers_3d(model, x, frequency)
-    active = dispersion.wavenumbers_3d(model.replace(partition=Zweig(gain)), x, frequency)
+    passive = dispersion.wavenumbers_3d(model, frequency, x)
+    active = dispersion.wavenumbers_3d(model.replace(partition=Zweig(gain)), frequency, x)
     return ActiveChange(_seal(x), _seal(passive), _seal(active), -1j / math.sqrt(model.b),
                         gain, tolerance)
 
@@ -211,7 +211,7 @@ class Propagation:
         return first
 
 
-def propagating_counts(model: BoxModel, frequencies, ratios, x=None,
+def propagating_counts(model: BoxModel, frequencies, ratios, x=None, *,
                        mesh: Mesh | None = None) -> Propagation:
     """Count the propagating waves of the cross-section with the BM joined along x.
 
@@ -242,7 +242,7 @@ def propagating_counts(model: BoxModel, frequencies, ratios, x=None,
     x = (np.arange(1e-3, model.length, 2e-3) if x is None
          else check_positions(x, model.length))
     counts = np.array([[[int(coupled_plate.propagating(
-        coupled_plate.wavenumbers(model, f, float(xi), e, mesh)).sum()) for xi in x]
+        coupled_plate.wavenumbers(model, f, float(xi), e, mesh=mesh)).sum()) for xi in x]
         for e in ratios] for f in freqs])
     places = np.array([model.characteristic_place(f) for f in freqs])
     return Propagation(_seal(freqs), _seal(ratios), _seal(x), _seal(places), _seal(counts))

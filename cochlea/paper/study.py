@@ -17,7 +17,7 @@ names the chapters use:
 * ``"one_d"``: the 1D model of Eq. (7), 0.3 kg/m² for both;
 * ``"fe"``: the FE plate mass 0.2 kg/m² also sets the stiffness (literal);
 * ``"fe_reading"``: plate mass 0.2 kg/m², stiffness and damping set by 0.2 + the FE grid's
-  own long-wave added mass (:func:`cochlea.discretisation.segments.added_mass`): the reading of the
+  own long-wave added mass (:func:`cochlea.solvers.added_mass.added_mass`): the reading of the
   FE figures.
 
 Examples
@@ -48,6 +48,7 @@ from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
 from ..model.partition import UnstableWarning, Zweig
 from ..solvers import decomposition, dispersion, fe, wfe, wkb
+from ..solvers.added_mass import added_mass
 from ..studies import thresholds
 from . import predictions
 from .readings import FIG2, FIGURES, KINDS, LITERAL, Reading
@@ -149,10 +150,14 @@ class Study:
             self._cache[key] = _read_only(make())
         return self._cache[key]
 
-    def fe_added_mass(self, mesh: Mesh | None = None, chambers: int = 2) -> float:
-        """The FE grid's long-wave fluid added mass, kg/m²."""
+    def fe_added_mass(self, mesh: Mesh | None = None, *, chambers: int = 2) -> float:
+        """The FE grid's long-wave fluid added mass, kg/m² (the study's mesh by default).
+
+        :func:`cochlea.solvers.added_mass.added_mass` of ``BoxModel(chambers=chambers)`` on
+        the grid, computed once.
+        """
         mesh = mesh or self.mesh
-        return self._get(("ma", mesh, chambers), lambda: segments.added_mass(
+        return self._get(("ma", mesh, chambers), lambda: added_mass(
             BoxModel(chambers=chambers), mesh))
 
     # ---- results -----------------------------------------------------------------------
@@ -192,7 +197,7 @@ class Study:
     def wkb(self, case="fe_reading") -> np.ndarray:
         """WKB modal BM velocity of the slow wave (flux law, stapes-launched)."""
         key = self._key("wkb", case, None, {})
-        return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), 0))
+        return self._get(key, lambda: wkb.bm_velocity_flux(self.waves(case), column=0))
 
     def damping_threshold(self, case="fe_reading", method: str = "wfe",
                           mesh: Mesh | None = None, bracket=None) -> thresholds.Bisection:
@@ -249,14 +254,14 @@ class Study:
 
     def analytic_roots(self, case, x: np.ndarray) -> np.ndarray:
         """The two forward roots of Eq. (9) followed continuously, ``(len(x), 2)``."""
-        return _read_only(dispersion.wavenumbers_3d(self.model(case, "analytic"), x,
-                                                    self.frequency))
+        return _read_only(dispersion.wavenumbers_3d(self.model(case, "analytic"),
+                                                    self.frequency, x))
 
     def one_d_root(self, x: np.ndarray, chambers: int = 2) -> np.ndarray:
         """The forward root of Eq. (7) with Table 1's 1D mass 0.3 kg/m², ``(len(x),)``."""
         reading = LITERAL if chambers == 2 else Reading(chambers=chambers)
-        return _read_only(dispersion.wavenumber_1d(self.model(("one_d", reading)), x,
-                                                   self.frequency))
+        return _read_only(dispersion.wavenumber_1d(self.model(("one_d", reading)),
+                                                   self.frequency, x))
 
     # ---- the outlook (Sec. V) ------------------------------------------------------------
     def stable_gain(self) -> float:
@@ -266,7 +271,7 @@ class Study:
         :class:`~cochlea.model.partition.Zweig`'s defaults, 40 cells, Padé order 8, to 0.004.
         """
         return self._get(("stable_gain",), lambda: statespace.stable_gain(
-            self.model("one_d").replace(partition=Zweig()), 40, 8, tol=4e-3))
+            self.model("one_d").replace(partition=Zweig()), n=40, order=8, tol=4e-3))
 
     def active_change(self, case="analytic") -> predictions.ActiveChange:
         """Eq. (9)'s waves of an analytic case with Zweig's BM at :meth:`stable_gain`.

@@ -39,7 +39,7 @@ __all__ = ["wavenumbers", "follow"]
 
 
 @limit_threads
-def wavenumbers(model: BoxModel, frequency: float, x: float,
+def wavenumbers(model: BoxModel, frequency: float, x: float, *,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward SAFE wavenumbers at position ``x`` (m), least attenuated first, rad/m.
 
@@ -62,7 +62,7 @@ def wavenumbers(model: BoxModel, frequency: float, x: float,
     s = np.zeros((kb.shape[0], mesh.n_face))
     s[:, mesh.bm_face_nodes] = (sb[:, :nb] + sb[:, nb:]) / delta
     kappa = scipy.linalg.eigh(kb, mb, eigvals_only=True)[0]
-    a = plate_stiffness(model, x, frequency) / kappa * kb - omega**2 * model.bm_mass * mb
+    a = plate_stiffness(model, frequency, x) / kappa * kb - omega**2 * model.bm_mass * mb
     k0sq = (omega / model.sound_speed) ** 2
     lhs = (cs.stiffness - k0sq * cs.mass
            - model.chambers * model.rho * omega**2 * s.T @ np.linalg.solve(a, s))
@@ -72,7 +72,8 @@ def wavenumbers(model: BoxModel, frequency: float, x: float,
 
 
 @limit_threads
-def follow(model: BoxModel, frequency: float, x, guide, mesh: Mesh | None = None) -> np.ndarray:
+def follow(model: BoxModel, frequency: float, x, guide, *,
+           mesh: Mesh | None = None) -> np.ndarray:
     """The SAFE root nearest ``guide`` (rad/m) at each position ``x`` (m).
 
     ``guide`` is a wave's wavenumber at ``x`` from another method (for example a tracked
@@ -84,6 +85,6 @@ def follow(model: BoxModel, frequency: float, x, guide, mesh: Mesh | None = None
         raise ValueError(f"guide must have the shape of x {x.shape}, got {guide.shape}")
     out = np.empty(len(x), dtype=complex)
     for i, (xi, g) in enumerate(zip(x, guide, strict=True)):
-        k = wavenumbers(model, frequency, xi, mesh)
+        k = wavenumbers(model, frequency, xi, mesh=mesh)
         out[i] = k[np.argmin(np.abs(k - g))]
     return out

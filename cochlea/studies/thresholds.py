@@ -134,7 +134,7 @@ def apical_gap(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
     if method == "wfe":
         k = (wfe.analyse(model, frequency, mesh) if analyse is None else analyse(model)).k[-1]
     elif method == "analytic":
-        k = dispersion.wavenumbers_3d(model, [model.length], frequency)[0]
+        k = dispersion.wavenumbers_3d(model, frequency, [model.length])[0]
     else:
         raise ValueError(f"method must be 'wfe' or 'analytic', got {method!r}")
     return float(k[0].imag - k[1].imag)
@@ -239,7 +239,7 @@ def _segment_waves(model: BoxModel, frequency: float, mesh: Mesh, x: float,
     from ..discretisation.segments import segment_stiffness, with_plate
 
     seg = (segment_stiffness(model, frequency, mesh, centres=[x]) if like is None
-           else with_plate(like, model, [x]))
+           else with_plate(model, like, centres=[x]))
     n_waves = SEGMENT_WAVES if mesh.n_face > fe.MODES_FROM else None
     return wfe.analyse(seg, track=False, n_waves=n_waves).k[0]
 

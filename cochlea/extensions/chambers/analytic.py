@@ -18,8 +18,8 @@ import scipy.linalg
 
 from ...base.validation import check_frequency, check_instance, check_positions
 from ...discretisation.section import cross_section
-from ...discretisation.segments import added_mass
 from ...model.mesh import Mesh
+from ...solvers.added_mass import added_mass
 from ...solvers.wfe_eigen import _forward_lambda
 from .model import TwoChamberModel, mirrored
 
@@ -61,7 +61,7 @@ def plane_wavenumber(model: TwoChamberModel, frequency: float, mesh: Mesh | None
 
 
 def rigid_duct_wavenumbers(model: TwoChamberModel, frequency: float, mesh: Mesh | None = None,
-                           which: str = "sv") -> np.ndarray:
+                           *, which: str = "sv") -> np.ndarray:
     """Forward wavenumbers of one chamber's rigid duct on the grid, ``(n_face,)``, rad/m.
 
     The cross-section's modes ``Kyz psi = kappa^2 Myz psi`` (the y-z grid, rigid walls, the
@@ -86,7 +86,7 @@ def rigid_duct_wavenumbers(model: TwoChamberModel, frequency: float, mesh: Mesh 
     return _grid_k(kappa2 - k0**2, mesh.spacing(model.box))
 
 
-def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
+def long_wave_wavenumbers(model: TwoChamberModel, frequency: float, x, *,
                           mesh: Mesh | None = None) -> tuple[np.ndarray, np.ndarray]:
     r"""Fast and slow forward wavenumbers of the long-wave two-duct model, rad/m.
 
@@ -125,15 +125,15 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     impedance per area as the FE plate has it: ``i w (m_0 + m_a) + s (1 + i eta) / (i w)``
     (hysteretic damping ``eta = 2 zeta``, Sec. III a) with ``m_a`` the long-wave near-field
     added mass of the two chambers' grid cross-sections
-    (:func:`cochlea.discretisation.segments.added_mass`, one chamber each).
+    (:func:`cochlea.solvers.added_mass.added_mass`, one chamber each).
 
     Parameters
     ----------
     model : TwoChamberModel
-    x : array_like
-        Positions, m, within ``[0, L]``.
     frequency : float
         Hz.
+    x : array_like
+        Positions, m, within ``[0, L]``.
     mesh : Mesh, optional
         The grid whose cross-sections give ``m_a`` (default ``Mesh()``).
 
@@ -144,7 +144,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     Examples
     --------
     >>> from cochlea import BoxModel
-    >>> kf, ks = long_wave_wavenumbers(TwoChamberModel(BoxModel(bm_mass=0.2)), [5e-3], 1e3)
+    >>> kf, ks = long_wave_wavenumbers(TwoChamberModel(BoxModel(bm_mass=0.2)), 1e3, [5e-3])
     >>> round(float(kf[0].real), 4), bool(ks[0].imag < 0 < ks[0].real)
     (4.1888, True)
     """
@@ -163,7 +163,7 @@ def long_wave_wavenumbers(model: TwoChamberModel, x, frequency: float,
     return np.full(len(x), math.sqrt(k0sq) + 0j), k_slow
 
 
-def compression_factor(reference, model: TwoChamberModel) -> complex:
+def compression_factor(model: TwoChamberModel, reference) -> complex:
     """The mirrored response's factor under the physiological drive, long-wave estimate.
 
     With a pressure-release round window and equal chambers, the stapes' volume velocity
@@ -180,25 +180,25 @@ def compression_factor(reference, model: TwoChamberModel) -> complex:
 
     Parameters
     ----------
+    model : TwoChamberModel
+        Equal chambers, a pressure-release window.
     reference : cochlea.solvers.fe.FEResult
         The mirrored model's response
         (:func:`cochlea.extensions.chambers.model.mirrored`), per unit stapes velocity.
-    model : TwoChamberModel
-        Equal chambers, a pressure-release window.
 
     Examples
     --------
     >>> from cochlea import BoxModel, Mesh, fe
     >>> tc = TwoChamberModel(BoxModel(bm_mass=0.2))
     >>> mesh = Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
-    >>> factor = compression_factor(fe.solve(mirrored(tc), 1000.0, mesh), tc)
+    >>> factor = compression_factor(tc, fe.solve(mirrored(tc), 1000.0, mesh))
     >>> bool(abs(factor - 1) < 0.02)
     True
     """
     from ...solvers.fe import FEResult
 
-    check_instance("reference", reference, FEResult, "the FEResult of cochlea.fe.solve")
     check_instance("model", model, TwoChamberModel)
+    check_instance("reference", reference, FEResult, "the FEResult of cochlea.fe.solve")
     if not model.release or model.height_sv != model.height_st:
         raise ValueError("compression_factor needs equal chambers and a pressure-release "
                          f"round window, got heights {model.heights} m, "

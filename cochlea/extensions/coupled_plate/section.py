@@ -41,7 +41,7 @@ from ...discretisation.section import cross_section
 from ...model.mesh import Mesh
 from ...model.parameters import BoxModel
 from ...model.partition import plate_stiffness
-from ..plate_strip import closed_form
+from ..plate_strip import PlateStrip, closed_form
 
 __all__ = ["beam_matrices", "wavenumbers", "propagating", "propagating_waves",
            "flexural_wavenumber"]
@@ -104,7 +104,7 @@ def _section_inputs(model, frequency, x, ratio, mesh):
 
 
 @limit_threads
-def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
+def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float, *,
                 mesh: Mesh | None = None) -> np.ndarray:
     """Forward wavenumbers (``Im k <= 0``) of the coupled section at ``x``, rad/m.
 
@@ -116,7 +116,7 @@ def wavenumbers(model: BoxModel, frequency: float, x: float, ratio: float,
     omega, x, e, mesh = _section_inputs(model, frequency, x, ratio, mesh)
     kb, gb, mb, sb = beam_matrices(model.bm_width, mesh.ny_bm)
     kappa_r = scipy.linalg.eigh(kb, mb, eigvals_only=True)[0]
-    d = complex(plate_stiffness(model, x, frequency)) / kappa_r
+    d = complex(plate_stiffness(model, frequency, x)) / kappa_r
     cs = cross_section(model, mesh)
     nb, nf = len(kb), mesh.n_face
     s = np.zeros((nb, nf))
@@ -162,7 +162,7 @@ def _balanced(qs):
     return [q * c[None, :] for q in qs]
 
 
-def propagating(k, per_wavelength: float = 1.0) -> np.ndarray:
+def propagating(k, *, per_wavelength: float = 1.0) -> np.ndarray:
     """Which waves propagate: those losing less than ``per_wavelength`` nepers a wavelength.
 
     ``2 pi |Im k| / Re k < per_wavelength`` with ``Re k > 0``; ``k`` in rad/m (any shape),
@@ -180,7 +180,7 @@ def propagating(k, per_wavelength: float = 1.0) -> np.ndarray:
 
 
 @limit_threads
-def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
+def propagating_waves(model: BoxModel, frequency: float, x, ratio: float, *,
                       mesh: Mesh | None = None, n_waves: int = 2) -> np.ndarray:
     """The propagating waves (:func:`propagating`) at each position, rad/m, NaN if fewer.
 
@@ -199,7 +199,7 @@ def propagating_waves(model: BoxModel, frequency: float, x, ratio: float,
     n_waves = int(n_waves)
     out = np.full((len(x), n_waves), np.nan + 0j)
     for i, xi in enumerate(x):
-        k = wavenumbers(model, frequency, float(xi), ratio, mesh)
+        k = wavenumbers(model, frequency, float(xi), ratio, mesh=mesh)
         k = np.sort_complex(k[propagating(k)])[:n_waves]
         out[i, :len(k)] = k
     return out
@@ -226,10 +226,10 @@ def flexural_wavenumber(model: BoxModel, frequency: float, ratio: float, x) -> n
     check_frequency(frequency)
     check_real("ratio", ratio, 0.0, open_low=True)
     x = check_positions(x, model.length)
-    d_y = np.real(plate_stiffness(model, x, frequency)) / (math.pi / model.bm_width) ** 4
+    d_y = np.real(plate_stiffness(model, frequency, x)) / (math.pi / model.bm_width) ** 4
     return _flexural(model, frequency, ratio, d_y)
 
 
 def _flexural(model, frequency, e, d_y) -> np.ndarray:
-    return np.array([closed_form(e, frequency, model.bm_width, model.bm_mass, float(d))
-                     for d in d_y])
+    return np.array([closed_form(PlateStrip(e, model.bm_width, model.bm_mass, float(d)),
+                                 frequency) for d in d_y])
