@@ -317,12 +317,17 @@ def test_sweep_scheduler_that_does_not_answer_fails_within_the_timeout(tmp_path)
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     t0 = time.monotonic()
+    run_cli("--version", timeout=60)            # this machine's start-up, as loaded as it is now
+    start_up = time.monotonic() - t0
+    t0 = time.monotonic()
     result = run_cli(*_sweep_args(tmp_path / "out.nc", "--scheduler",
                                   f"tcp://127.0.0.1:{port}", "--timeout", "2"), timeout=60)
     elapsed = time.monotonic() - t0
     _assert_one_line_error(result, "no Dask scheduler answered at")
     assert "within --timeout 2 s" in result.stderr and result.returncode == 1
-    assert elapsed < 2 + 15, f"{elapsed:.1f} s"   # the timeout, plus start-up and imports
+    # the timeout, plus the start-up and Dask's imports (a few start-ups): not the 60 s of a
+    # client that waits for ever
+    assert elapsed < 2 + 10 + 3 * start_up, f"{elapsed:.1f} s (start-up {start_up:.1f} s)"
 
 
 _CTRL_C_POOL = """
