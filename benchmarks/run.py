@@ -1,8 +1,9 @@
 """Benchmarks of the paper-sized analyses and their cost growth (``make bench``).
 
 Prints a table of median wall times (and peak memory allocated by numpy, via tracemalloc)
-and writes ``benchmarks/results.json``. The book's performance chapter imports
-:func:`measure` and runs a reduced set live. Run with one BLAS thread
+and writes ``benchmarks/results.json`` (with the date and the machine), which is committed:
+the book's performance chapter shows those stored results, and times only the floor
+(:func:`floor_case`) live. Run with one BLAS thread
 (``OMP_NUM_THREADS=1``, as the Makefile sets; the package's hot paths set their own,
 :mod:`cochlea.base.blas`); ``benchmarks/threads.py`` times the headline calls in the thread
 settings a user has.
@@ -32,7 +33,9 @@ Usage: ``python benchmarks/run.py [--quick] [--sections-only] [--finest NY_BM]
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
+import os
 import statistics
 import sys
 import time
@@ -41,6 +44,8 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse.linalg as spla
+from threads import machine  # benchmarks/threads.py (this folder is on sys.path)
 
 from cochlea import (
     BoxModel,
@@ -107,10 +112,14 @@ def paper_case(repeat: int = 7, warmup: bool = True, beyond: bool = True,
     first = {"wfe.analyse (all 512 segments, tracking)": time.perf_counter() - t0}
     active = MODEL.replace(partition=partition.Zweig(gain=0.1))     # in the stable range
     model_1d = BoxModel(bm_mass=0.3, partition=partition.Zweig(gain=0.1))
+    a = fe.system_matrix(seg)          # the same global system, for a general sparse solver
+    rhs = np.zeros(a.shape[0], dtype=complex)
+    rhs[:mesh.n_face] = segments.stapes_flux(MODEL, FREQUENCY, mesh)
     paper = {
         "segments.segment_stiffness": lambda: segments.segment_stiffness(MODEL, FREQUENCY, mesh),
         "fe.solve (assembly + solve + post-processing)": lambda: fe.solve(MODEL, FREQUENCY, mesh),
         "fe.solve given the segments": lambda: fe.solve(seg),
+        "scipy spsolve (SuperLU) of the same system": lambda: spla.spsolve(a, rhs),
         "wfe.analyse (all 512 segments, tracking)": lambda: wfe.analyse(MODEL, FREQUENCY, mesh),
     }
     beyond_paper = {
@@ -208,7 +217,7 @@ def growth(nxs=(256, 512, 1024, 2048, 4096), sections=((4, 4, 4), (8, 8, 8), (16
             mesh = Mesh(nx=section_nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
             # the block elimination, whose cube-of-the-face growth the book describes (the
             # duct modes are timed by sections_case)
-            row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
+            row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face, "nx": section_nx,
                    "fe": measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="blocks"),
                                  repeat, warmup=False)}
             out["section"].append(row)
@@ -234,7 +243,7 @@ def sections_case(sections=SECTIONS, repeat: int = 3, nx: int = 512) -> list[dic
     for ny_bm, ny_rest, nz in sections:
         mesh = Mesh(nx=nx, ny_bm=ny_bm, ny_rest=ny_rest, nz=nz)
         reps = repeat if mesh.n_face <= 1000 else 1
-        row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face,
+        row = {"section": f"{ny_bm + ny_rest} x {nz}", "n_face": mesh.n_face, "nx": nx,
                "estimate_mib": {m: duct_modes.memory_estimate(mesh, m) / 2**20
                                 for m in ("modes", "blocks")}}
         row["modes"] = measure(lambda m=mesh: fe.solve(MODEL, FREQUENCY, m, method="modes"),
@@ -428,6 +437,20 @@ def _print_floor(r: dict) -> None:
           f" = {r['fe_solve_s'] / floor:.2f} x the floor")
 
 
+def write(name: str, results: dict, argv) -> Path:
+    """Write ``results`` to ``benchmarks/<name>`` with the date, the command, the machine and
+    its load average (1, 5 and 15 minutes) as the run ends: the other work it shared with."""
+    out = Path(__file__).with_name(name)
+    out.write_text(json.dumps({
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "command": " ".join(["python benchmarks/run.py", *(sys.argv[1:] if argv is None
+                                                            else argv)]),
+        "machine": machine(), "load_average": [round(v, 2) for v in os.getloadavg()],
+        **results}, indent=1) + "\n")
+    print(f"\nwritten {out}")
+    return out
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
@@ -452,9 +475,7 @@ def main(argv=None) -> int:
     if args.sweeps_only:
         r = sweeps_case(64 if args.quick else 256)
         _print_sweeps(r)
-        out = Path(__file__).with_name("results_sweeps.json")
-        out.write_text(json.dumps({"sweeps": r}, indent=1))
-        print(f"\nwritten {out}")
+        write("results_sweeps.json", {"sweeps": r}, argv)
         return 0
     chosen = tuple(s for s in SECTIONS if s[0] <= (8 if args.quick else args.finest))
     rows = sections_case(chosen, 1 if args.quick else 3)
@@ -481,9 +502,7 @@ def main(argv=None) -> int:
                                                   "exponent": exponent}, "wfe_sections": fine,
                "convergence": conv}
     if args.sections_only:
-        out = Path(__file__).with_name("results_sections.json")
-        out.write_text(json.dumps(results, indent=1))
-        print(f"\nwritten {out}")
+        write("results_sections.json", results, argv)
         return 0
     paper = paper_case(3 if args.quick else 7)
     print(f"\n{'paper-sized analysis':48s} {'median s':>9s} {'min s':>8s} {'peak MiB':>9s}")
@@ -511,10 +530,8 @@ def main(argv=None) -> int:
     _print_sweeps(sw)
     stacked = stacked_case(repeat=2 if args.quick else 5)
     _print_stacked(stacked)
-    out = Path(__file__).with_name("results.json")
-    out.write_text(json.dumps({"paper": paper, "two_chambers": both, "growth": g, **results,
-                               "sweeps": sw, "stacked": stacked}, indent=1))
-    print(f"\nwritten {out}")
+    write("results.json", {"paper": paper, "two_chambers": both, "growth": g, **results,
+                           "sweeps": sw, "stacked": stacked}, argv)
     return 0
 
 
