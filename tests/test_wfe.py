@@ -1,5 +1,6 @@
 """Tests of cochlea.solvers.wfe: the wave finite element method of Sec. III b (Eqs. 26-32)."""
 
+import functools
 import math
 
 import numpy as np
@@ -16,6 +17,7 @@ from cochlea.solvers import wfe_eigen
 # there Delta > B / ny_bm, so segment_stiffness warns of the ACM plate's spurious mode
 # (segments.PlateWarning, an error under pyproject's filterwarnings); expected in these tests.
 COARSE = pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
+ALIASING = pytest.mark.filterwarnings("ignore::cochlea.solvers.wfe.AliasingWarning")
 
 
 def _dense(seg, n):
@@ -314,6 +316,33 @@ def test_n_waves_follows_the_dense_paths_waves(paper_waves):
     # the same eigenvectors up to a complex factor: |phi^H phi_dense| = 1 (unit 2-norms)
     overlap = np.abs(np.einsum("nkj,nkj->nj", waves.phi.conj(), paper_waves.phi[:, :, :10]))
     np.testing.assert_allclose(overlap, 1.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("model, frequency, h", [
+    (FE_READING, 4000.0, None),     # the default jumps (7 segments): every run lands
+    (FE_READING, 4000.0, 22),       # too long beyond the peak: halved from the first miss
+    # Table 1 read literally: waves crossing in the cut-off region (and shorter than 4
+    # elements near the peak: the aliasing warning, of no matter to the tracking)
+    pytest.param(BoxModel(), 4000.0, None, marks=ALIASING),
+    pytest.param(BoxModel(), 16000.0, 64, marks=ALIASING),
+])
+def test_following_by_runs_is_the_neighbour_to_neighbour_tracking(monkeypatch, model,
+                                                                   frequency, h):
+    """The waves followed by jumps and side-by-side runs are those followed one segment at a
+    time (h=1): also where jumps miss and are halved, and where the slow wave meets other
+    evanescent pairs apical of its peak (a jump's pairs are only a check). The same pairs
+    to the iteration's accuracy: 3.4e-11 at worst (Table 1 literal, 4 kHz, the cut-off slow
+    wave at x = 32.5 mm), where another pair would differ by its gap, 4 % there."""
+    seg = segments.segment_stiffness(model, frequency, Mesh())
+    follow = wfe_eigen._follow
+    found = []
+    for step in (1, h):
+        monkeypatch.setattr(wfe_eigen, "_follow", functools.partial(follow, h=step))
+        found.append(wfe.analyse(seg, n_waves=3))
+    one, runs = found
+    np.testing.assert_allclose(runs.k, one.k, rtol=1e-9)
+    np.testing.assert_allclose(np.abs(np.einsum("nkj,nkj->nj", one.phi.conj(), runs.phi)),
+                               1.0, atol=1e-9)
 
 
 @pytest.mark.parametrize("ny_bm, nz", [(4, 4), (8, 8)])

@@ -340,9 +340,9 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
     nearest ``nu0 = -4 sin^2(near Delta/2)`` (``nu = nu0 - 1/theta``), of which the
     ``n_waves`` with ``k`` nearest ``near`` are kept.
     each wave is then followed from segment to segment by Rayleigh quotient iteration,
-    started from its eigen-pair in the segment before (the pencil is complex symmetric, so
-    its left eigenvectors are the right ones transposed and the quotient ``nu = -x^T 2 s x /
-    x^T c x`` converges cubically; a few steps a segment).
+    started from its eigen-pair in the segment before (:func:`_follow`; the pencil is
+    complex symmetric, so its left eigenvectors are the right ones transposed and the
+    quotient ``nu = -x^T 2 s x / x^T c x`` converges cubically; a few steps a segment).
     Returns ``nu (nx, m)``, and the nodal ``phi``, ``D~_LL phi``, ``D~_LR phi``
     (``(nx, n_face, m)``, ``phi`` of unit 2-norm) for :func:`_from_pairs`.
     """
@@ -362,11 +362,8 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
     nu0 = None if near is None else -4 * np.sin(near * delta / 2) ** 2
     ep = e @ p_fac
     nb = len(e)
-    for n in range(n_seg):
+    for n in range(1 if follow else n_seg):
         g, c = _bm_parts(seg, n)
-        if follow and n > 0:
-            nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, nu[n - 1], phi[n - 1])
-            continue
         if near is None:
             mk = np.linalg.solve(np.eye(nb) + g @ ep, g)
             dn, pn, gn = dinv, p_fac, g
@@ -396,16 +393,86 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
         keep = np.argsort(np.abs(k.imag) if near is None else np.abs(k - near),
                           kind="stable")[:n_waves]
         # Ritz pairs to about 1e-9; a Rayleigh quotient step or two makes them round-off
-        nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, mu[keep], vec[:, keep])
+        nu[n], phi[n] = _rayleigh(d, lr, e, et, g, c, vec[:, keep])
         v0 = vec[:, keep].sum(axis=1)
+    if follow:
+        _follow(seg, d, lr, e, et, nu, phi)
     return _to_nodes(seg, ds, nu, phi)
 
 
-def _rayleigh(d, lr, e, et, g, c, nu, phi, steps: int = 8):
+#: How far the pairs jump at most when :func:`_follow` tracks them coarsely, m: on the
+#: paper's mesh (0.068 mm segments) jumps of 12 segments (0.82 mm) still landed on the
+#: neighbour-to-neighbour tracking's pairs at 0.5-16 kHz and jumps of 16 did not.
+_JUMP = 0.5e-3
+
+
+def _follow(seg: Segments, d, lr, e, et, nu, phi, h: int | None = None) -> None:
+    """Follow eigen-pairs from the first segment to every next one, in place.
+
+    ``nu (nx, m)``, ``phi (nx, n_face, m)`` (duct modes) hold the pairs of segment 0; each
+    pair is followed from one segment to its neighbour by Rayleigh quotient iteration, as if
+    segment by segment, but in ``O(sqrt(nx))`` batched steps instead of ``nx`` small ones:
+    the pairs first jump ``h`` segments at a time (:func:`_rayleigh`; ``h`` about
+    ``sqrt(nx)``, at most :data:`_JUMP` long), then every run of ``h`` segments is followed
+    segment by segment from its start, the runs side by side (:func:`_continue_pairs`), one
+    segment past its end, where it must land on the jump's pairs (the same ``nu`` and, to a
+    phase, the same vectors; the runs' pairs are the ones kept, the jumps' only start the
+    runs). From the first run that does not (a jump that landed on other
+    pairs) or whose step fails its tests, the tracking is done again with jumps half as long,
+    down to one segment at a time (the runs' step on one segment); so the result is the
+    neighbour-to-neighbour tracking's in every case.
+    """
+    n_seg, m = nu.shape
+    if h is None:
+        h = int(min(np.sqrt(n_seg), _JUMP / seg.mesh.spacing(seg.model)))
+    half = len(seg.bm_index) // 2
+    c_all = seg.bm[:, :half, half:]
+    g_all = 2 * (seg.bm[:, :half, :half] + c_all)
+    nb = len(e)
+    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
+    first = 0                                   # the pairs are right up to this segment
+    while h > 1 and first < n_seg - 1:
+        starts = np.arange(first, n_seg, h)
+        # the jumps: cubic convergence, so a step that moves the quotient by 1e-6 leaves
+        # it near round-off (and the runs, not the jumps, give the pairs kept)
+        for a, b in zip(starts[:-1], starts[1:], strict=True):
+            nu[b], phi[b] = _rayleigh(d, lr, e, et, g_all[b], c_all[b], phi[a], still=1e-6)
+        rows = np.swapaxes(phi[starts], 1, 2).copy()        # (runs, m, n_face)
+        good = np.ones(len(starts), dtype=bool)
+        for step in range(1, h + 1):
+            now = starts + step
+            live = np.flatnonzero(now < n_seg)
+            if not live.size:
+                break
+            at = now[live]
+            a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[at], c_all[at], rows[live])
+            if step == h:                                   # at the next run's start
+                same = np.abs(np.einsum("rjk,rkj->rj", x, phi[at].conj()))
+                accepted &= np.all((np.abs(a - nu[at]) <= 1e-8 * np.abs(a))
+                                   & (np.abs(same - 1) <= 1e-8), axis=1)
+            nu[at], phi[at] = a, np.swapaxes(x, 1, 2)       # the runs' pairs are kept
+            rows[live] = x
+            good[live] &= accepted
+        if good.all():
+            return
+        first, h = int(starts[np.argmin(good)]), h // 2
+    for n in range(first + 1, n_seg):                   # one segment at a time, as the runs
+        a, x, _ = _continue_pairs(d, lr, e, eo, g_all[n:n + 1], c_all[n:n + 1],
+                                  np.swapaxes(phi[n - 1:n], 1, 2))
+        nu[n], phi[n] = a[0], x[0].T
+
+
+def _rayleigh(d, lr, e, et, g, c, phi, steps: int = 8, still: float = 1e-14):
     """Rayleigh quotient iteration on ``(diag(d) + E^T g E) x = -nu (diag(lr) + E^T c E) x``
-    for all the columns of ``phi`` (duct modes, ``(n_face, m)``) at once, from ``nu`` (m,)."""
+    for all the columns of ``phi`` (duct modes, ``(n_face, m)``) at once, from their
+    quotients, until every quotient moves by at most ``still`` (relative) in a step.
+    Returns ``nu (m,)`` and the unit columns ``x``."""
     nb = len(g)
-    x = phi
+
+    def pencil(y):                                   # 2 s y and c y
+        ey = e @ y
+        return d[:, None] * y + et @ (g @ ey), lr[:, None] * y + et @ (c @ ey)
+
     def shifted(rhs, shift):
         # (2 s + shift c) y = rhs, by Woodbury on diag(d + shift lr) + E^T (g + shift c) E
         dinv = 1 / (d[:, None] + lr[:, None] * shift[None, :])       # (n_face, m)
@@ -415,20 +482,21 @@ def _rayleigh(d, lr, e, et, g, c, nu, phi, steps: int = 8):
         z = np.linalg.solve(k, (gm @ (e @ t).T[:, :, None]))[:, :, 0]   # (m, nb)
         return t - dinv * (et @ z.T)
 
+    x = phi
+    sx, cx = pencil(x)
+    nu = -np.sum(x * sx, axis=0) / np.sum(x * cx, axis=0)
     for _ in range(steps):
-        rhs = lr[:, None] * x + et @ (c @ (e @ x))
         try:
-            y = shifted(rhs, nu)
+            y = shifted(cx, nu)
         except np.linalg.LinAlgError:
             # a quotient that is an eigenvalue to round-off can make the capacitance exactly
             # singular: a shift 1e-13 away gives the same eigenvector (inverse iteration)
-            y = shifted(rhs, nu * (1 + 1e-13))
+            y = shifted(cx, nu * (1 + 1e-13))
         y = y / np.linalg.norm(y, axis=0)
-        sy = d[:, None] * y + et @ (g @ (e @ y))
-        cy = lr[:, None] * y + et @ (c @ (e @ y))
+        sy, cy = pencil(y)
         new = -np.sum(y * sy, axis=0) / np.sum(y * cy, axis=0)
-        done = np.abs(new - nu) <= 1e-14 * np.abs(new)
-        nu, x = new, y
+        done = np.abs(new - nu) <= still * np.abs(new)
+        nu, x, cx = new, y, cy
         if done.all():
             break
     return nu, x
