@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from ..base.blas import limit_threads
 from ..base.validation import _check_shapes, _freeze, _seal, check_integer
@@ -47,6 +48,8 @@ from ..model.parameters import BoxModel
 from .wfe import analyse
 
 __all__ = ["WaveField", "wave_field"]
+
+_gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
 
 @dataclass(frozen=True)
@@ -88,11 +91,11 @@ def _transfers(waves):
     """``M(n)`` of every face but the last, as its four ``(nx - 1, m, m)`` blocks."""
     phi, qf, qb, norm = waves.phi, waves.q_forward, waves.q_backward, waves.norm
     lam = waves.lam[:-1, None, :]
+    phi_t, qf_t, qb_t = (np.swapaxes(a[1:], 1, 2) for a in (phi, qf, qb))
 
     def read(p, q):     # states (nx-1, n_face, m) in the next segment's waves (Eq. 36)
-        f = np.einsum("nkj,nki->nji", qb[1:], p) - np.einsum("nkj,nki->nji", phi[1:], q)
-        b = np.einsum("nkj,nki->nji", phi[1:], q) - np.einsum("nkj,nki->nji", qf[1:], p)
-        return f / norm[1:, :, None], b / norm[1:, :, None]
+        pq = phi_t @ q
+        return (qb_t @ p - pq) / norm[1:, :, None], (pq - qf_t @ p) / norm[1:, :, None]
 
     ff, bf = read(lam * phi[:-1], lam * qf[:-1])       # a forward wave across its segment
     fb, bb = read(phi[:-1] / lam, qb[:-1] / lam)       # a backward one
@@ -138,8 +141,11 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
     nx, lam = mesh.nx, waves.lam
     rho = np.empty((nx, m, m), dtype=complex)
     rho[-1] = np.diag(-lam[-1] ** 2)                   # p = 0 on the helicotrema face
-    for n in range(nx - 2, -1, -1):
-        rho[n] = np.linalg.solve(bb[n] - rho[n + 1] @ fb[n], rho[n + 1] @ ff[n] - bf[n])
+    for n in range(nx - 2, -1, -1):                    # LAPACK directly: 2 us, not 12
+        r = rho[n + 1]
+        rho[n], info = _gesv(bb[n] - r @ fb[n], r @ ff[n] - bf[n])[2:]
+        if info:
+            raise np.linalg.LinAlgError(f"the Riccati recursion is singular at segment {n}")
     # the stapes face, in all the first segment's waves (the tracked ones matched by lambda)
     base = analyse(segment_stiffness(model, frequency, mesh,
                                      centres=mesh.x_centres(model)[:1]), method="dense")

@@ -394,15 +394,15 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
         k, lam, phi, qf, qb, norm = _from_pairs(
             *_least_attenuated(segments, n_waves, track, near), delta, what, marginal)
     order0 = np.argsort(-k[0].imag if near is None else np.abs(k[0] - near), kind="stable")
-    if track and n_waves is not None:
-        order = np.broadcast_to(order0, k.shape)      # each column followed already
-    elif track:
-        order = _track(phi, qf, qb, norm, order0)
+    if track and n_waves is not None:                 # each column followed already
+        k, lam, phi, qf, qb, norm = (a[..., order0] for a in (k, lam, phi, qf, qb, norm))
     else:
-        order = np.argsort(-k.imag, axis=1, kind="stable")
-    take = np.take_along_axis
-    k = take(k, order, axis=1)
-    resolved = np.abs(take(lam, order, axis=1)) > 0.5
+        order = _track(phi, qf, qb, norm, order0) if track else \
+            np.argsort(-k.imag, axis=1, kind="stable")
+        take = np.take_along_axis
+        k, lam, norm = (take(a, order, axis=1) for a in (k, lam, norm))
+        phi, qf, qb = (take(a, order[:, None, :], axis=2) for a in (phi, qf, qb))
+    resolved = np.abs(lam) > 0.5
     if np.any(resolved & (np.abs(k.real) * delta > np.pi / 2)):
         warnings.warn(
             f"a resolved wave has |Re k| Delta > pi/2 at frequency={segments.frequency} Hz: "
@@ -411,11 +411,11 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     return Waves(
         x=segments.x,
         k=_seal(k),
-        lam=_seal(take(lam, order, axis=1)),
-        phi=_seal(take(phi, order[:, None, :], axis=2)),
-        q_forward=_seal(take(qf, order[:, None, :], axis=2)),
-        q_backward=_seal(take(qb, order[:, None, :], axis=2)),
-        norm=_seal(take(norm, order, axis=1)),
+        lam=_seal(lam),
+        phi=_seal(phi),
+        q_forward=_seal(qf),
+        q_backward=_seal(qb),
+        norm=_seal(norm),
         segments=segments,
     )
 
