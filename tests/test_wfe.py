@@ -396,7 +396,8 @@ def _continuation_against_dense(seg):
     fast = wfe.analyse(seg, method="continuation")
     dense = wfe.analyse(seg, method="dense")
     overlap = np.abs(np.einsum("nkj,nkj->nj", fast.phi.conj(), dense.phi))
-    return fast, _rel_cols(fast.k, dense.k), overlap, wfe_eigen._all_by_continuation(seg)[4]
+    zgeev = int(wfe_eigen._all_by_continuation(seg)[4].sum())
+    return fast, _rel_cols(fast.k, dense.k), overlap, zgeev
 
 
 def test_continuation_is_the_dense_path_on_the_paper_grid(paper_waves):

@@ -382,13 +382,15 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     # grow; the evanescent fluid modes, which carry little power, lie further from it)
     marginal = 0.05 if partition_of(segments.model).active else 1e-10
     what = f"the WFE eigenproblem at frequency={segments.frequency} Hz"
+    match = None                                  # the faces tracking matches waves across
     if n_waves is None and method == "dense":
         s, c, ll = segment_blocks(segments)
         k, lam, phi, qf, qb, norm = _forward_waves(ll, c, s, delta, what, marginal=marginal)
     elif n_waves is None:
         _check_mirror(segments)
-        k, lam, phi, qf, qb, norm = _from_pairs(*_all_by_continuation(segments)[:4], delta,
-                                                what, marginal)
+        *pairs, fresh = _all_by_continuation(segments)
+        k, lam, phi, qf, qb, norm = _from_pairs(*pairs, delta, what, marginal)
+        match = fresh[1:]                         # into a zgeev segment; else continued
     else:
         _check_mirror(segments)
         k, lam, phi, qf, qb, norm = _from_pairs(
@@ -397,7 +399,7 @@ def analyse(model: BoxModel | Segments, frequency: float | None = None,
     if track and n_waves is not None:                 # each column followed already
         k, lam, phi, qf, qb, norm = (a[..., order0] for a in (k, lam, phi, qf, qb, norm))
     else:
-        order = _track(phi, qf, qb, norm, order0) if track else \
+        order = _track(phi, qf, qb, norm, order0, match=match) if track else \
             np.argsort(-k.imag, axis=1, kind="stable")
         take = np.take_along_axis
         k, lam, norm = (take(a, order, axis=1) for a in (k, lam, norm))

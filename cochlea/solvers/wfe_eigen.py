@@ -283,7 +283,9 @@ def _all_by_continuation(seg: Segments):
     an exceptional point) is solved by ``zgeev`` instead, so that every segment gets the
     complete set of eigen-pairs to round-off, as the dense path does.
     Returns ``nu (nx, n_face)``, the nodal ``phi``, ``D~_LL phi``, ``D~_LR phi``
-    (:func:`_to_nodes`) and the number of segments solved by ``zgeev``.
+    (:func:`_to_nodes`) and which segments were solved by ``zgeev`` (``(nx,)`` bool): the
+    others' pairs are their neighbour's continued, column by column, so that only the faces
+    into a ``zgeev`` segment need :func:`_track`'s matching.
     """
     ds, d, lr, e, et = _duct_pencil(seg)
     nf, nb = len(d), len(e)
@@ -297,7 +299,8 @@ def _all_by_continuation(seg: Segments):
     for n in starts:
         nu[n], x = _dense_duct(d, lr, e, et, g_all[n], c_all[n])
         rows[n] = x.T
-    dense = len(starts)
+    fresh = np.zeros(seg.n, dtype=bool)
+    fresh[starts] = True
     # zgeev's pairs are backward stable, a long wave's small nu only to |2 s|: refined
     a, x, accepted = _continue_pairs(d, lr, e, eo, g_all[starts], c_all[starts],
                                      rows[starts])
@@ -312,9 +315,9 @@ def _all_by_continuation(seg: Segments):
         for i in np.flatnonzero(~accepted):
             a[i], xi = _dense_duct(d, lr, e, et, g_all[now[i]], c_all[now[i]])
             x[i] = xi.T
-            dense += 1
+        fresh[now[~accepted]] = True
         nu[now], rows[now] = a, x
-    return (*_to_nodes(seg, ds, nu, np.swapaxes(rows, 1, 2)), dense)
+    return (*_to_nodes(seg, ds, nu, np.swapaxes(rows, 1, 2)), fresh)
 
 
 #: Arnoldi restarts at most per segment (ARPACK's maxiter): on 8 x 4 to 32 x 16 the
@@ -502,25 +505,29 @@ def _rayleigh(d, lr, e, et, g, c, phi, steps: int = 8, still: float = 1e-14):
     return nu, x
 
 
-def _track(phi, qf, qb, norm, order0, phi_b=None):
+def _track(phi, qf, qb, norm, order0, phi_b=None, match=None):
     """Follow each forward wave from segment to segment; returns the column orders.
 
     ``phi_b``: the backward waves' face unknowns where they differ from the forward ones'
     (a face with plate rotations, :mod:`cochlea.extensions.coupled_plate`); default ``phi``.
+    ``match`` ``(nx - 1,)`` bool: the faces across which the waves are matched (default
+    all); across the others, segment ``n + 1``'s columns are segment ``n``'s continued.
     """
     nx, m = norm.shape
     phi_b = phi if phi_b is None else phi_b
+    at = np.arange(nx - 1) if match is None else np.flatnonzero(match)
     # y_i(n)^T psi_j(n+1) and y_j(n+1)^T psi_i(n): left eigenvector of one segment with the
     # right eigenvector of the next; their product is independent of eigenvector scaling.
     t = np.swapaxes
-    a = (t(qb[:-1], 1, 2) @ phi[1:] - t(phi_b[:-1], 1, 2) @ qf[1:]) / norm[:-1, :, None]
-    bt = (t(phi[:-1], 1, 2) @ qb[1:] - t(qf[:-1], 1, 2) @ phi_b[1:]) / norm[1:, None, :]
+    a = (t(qb[at], 1, 2) @ phi[at + 1] - t(phi_b[at], 1, 2) @ qf[at + 1]) / norm[at, :, None]
+    bt = (t(phi[at], 1, 2) @ qb[at + 1] - t(qf[at], 1, 2) @ phi_b[at + 1]) / norm[at + 1, None, :]
     sim = np.abs(a * bt)
+    links = np.broadcast_to(np.arange(m), (nx - 1, m)).copy()
+    for i, n in enumerate(at):
+        rows, cols = linear_sum_assignment(sim[i], maximize=True)
+        links[n, rows] = cols
     order = np.empty((nx, m), dtype=int)
     order[0] = order0
     for n in range(nx - 1):
-        rows, cols = linear_sum_assignment(sim[n], maximize=True)
-        match = np.empty(m, dtype=int)
-        match[rows] = cols
-        order[n + 1] = match[order[n]]
+        order[n + 1] = links[n, order[n]]
     return order
