@@ -80,6 +80,21 @@ def test_fe_and_born_differ_by_eps_squared(routes):
     assert d[1] / d[0] == pytest.approx(4.0, rel=0.1)
 
 
+def test_the_wave_pairs_born_differs_from_fe_by_its_truncation_then_by_eps_squared(routes):
+    """Born from two wave pairs misses the FE route by the truncation of the smooth field to
+    two pairs: a first-order part (the difference doubles with eps; measured 1.2e-2 of Delta
+    Z). With 12 pairs that part falls below the second-order one: the difference falls as
+    eps^2 (measured ratio 4.2) and is about Born-FE's (1.0e-3 against 1.2e-3 of Delta Z)."""
+    fe_route = {e: routes[e]["fe"].delta_z for e in (1e-3, 2e-3)}
+    twelve = emission.born_kernel(FE_READING, F, PAPER_MESH, pairs=12)
+    d2 = [abs(routes[e]["born waves"].delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
+    d12 = [abs(twelve.emission(rough(e)).delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
+    assert d2[1] / d2[0] == pytest.approx(2.0, rel=0.05)
+    assert d12[1] / d12[0] == pytest.approx(4.0, rel=0.1)
+    exact = abs(routes[1e-3]["born"].delta_z - fe_route[1e-3])
+    assert d12[0] < 1.25 * exact and d2[0] > 5 * exact
+
+
 def test_the_wave_route_is_the_fe_route_once_the_load_holds_the_evanescent_waves(routes):
     """Route 2's load is the smooth base region's: between the stapes and the bump both
     models are the smooth one, so the rough field there less the smooth one is the load's
