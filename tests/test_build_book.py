@@ -65,6 +65,7 @@ def test_a_failing_cell_fails_the_build_with_its_traceback(book, capsys):
 
 
 def test_the_book_renders_from_the_cache_and_a_rebuild_does_nothing(book, capfd):
+    chapter(book, "two", "print(open('../cochlea/sub/model.py').read())")
     assert build_book.build(book, book.parent) == 0
     out = capfd.readouterr().out
     assert "intro: executed" in out and "two: executed" in out
@@ -73,6 +74,10 @@ def test_the_book_renders_from_the_cache_and_a_rebuild_does_nothing(book, capfd)
     assert build_book.current(book, book.parent)
     assert build_book.build(book, book.parent) == 0
     assert "nothing to do" in capfd.readouterr().out
+    (book.parent / "cochlea" / "sub" / "model.py").write_text("A = 2\n")   # the package only:
+    assert build_book.build(book, book.parent) == 0      # what Sphinx read is kept, but not
+    assert "0 added, 2 changed" in capfd.readouterr().out and "A = 2" in (  # the executed
+        book / "_build" / "html" / "two.html").read_text()
     (book / "plain.md").write_text("# Plain\n\nEdited.\n")
     assert not build_book.current(book, book.parent)     # any source of the book counts
 

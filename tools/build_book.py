@@ -20,10 +20,14 @@
 3. **Render.** ``jupyter-book build book --warningiserror --keep-going --all`` into an emptied
    ``book/_build/html`` (so no page of a removed source stays behind); with
    ``execute_notebooks: cache`` (``_config.yml``) MyST-NB takes every chapter's outputs from
-   the cache. Every page is read again, so that every warning fails the build.
+   the cache. Every page is read again, so that every warning fails the build; but when only
+   :data:`DEPENDS` changed, Sphinx keeps what it read (no ``--all``) and reads again the
+   chapters just executed (sources touched) and the API pages of changed modules (autodoc's
+   dependencies); every page is still written and its references resolved.
 4. **Stamp.** A successful build writes ``book/_build/.build-ok``: a digest of the book's
-   sources and :data:`DEPENDS`. While it matches (:func:`current`) the build does nothing,
-   and the notebook and browser tests check this build instead of making their own.
+   sources and :data:`DEPENDS`, and one of the sources alone. While the first matches
+   (:func:`current`) the build does nothing, and the notebook and browser tests check this
+   build instead of making their own.
 """
 
 from __future__ import annotations
@@ -66,7 +70,7 @@ matplotlib.pyplot.close("all")
 matplotlib.rcdefaults()
 os.chdir({book!r})
 %matplotlib inline
-%reset -f
+del os, sys, warnings, numpy, matplotlib, start, filters, printing, path
 """
 
 
@@ -139,8 +143,8 @@ def executed(path: Path, book: Path = BOOK):
 def current(book: Path = BOOK, root: Path = ROOT) -> bool:
     """Whether ``book/_build`` is a successful build of the current sources."""
     stamp = book / "_build" / STAMP
-    return (stamp.is_file() and (book / "_build" / "html").is_dir()
-            and stamp.read_text() == digest(root, sources(book) + dependencies(root)))
+    return (stamp.is_file() and (book / "_build" / "html").is_dir() and stamp.read_text()
+            .split()[0] == digest(root, sources(book) + dependencies(root)))
 
 
 class _Kernels:
@@ -268,8 +272,10 @@ def build(book: Path = BOOK, root: Path = ROOT) -> int:
               "nothing to do")
         return 0
     t0 = time.monotonic()
-    (book / "_build" / STAMP).unlink(missing_ok=True)
-    inputs = digest(root, sources(book) + dependencies(root))  # as the build starts
+    stamp = book / "_build" / STAMP
+    last = stamp.read_text().split() if stamp.is_file() else []
+    stamp.unlink(missing_ok=True)
+    inputs = [digest(root, sources(book) + dependencies(root)), digest(root, sources(book))]
     bin_dir = Path(sys.executable).parent               # the kernels: this Python's
     os.environ["PATH"] = f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}"
     os.environ.setdefault("JUPYTER_PREFER_ENV_PATH", "1")
@@ -284,11 +290,13 @@ def build(book: Path = BOOK, root: Path = ROOT) -> int:
     # Every page is rendered again, so the old site goes first: no page of a removed or
     # renamed source is left behind for a reader (or the browser test) to find.
     shutil.rmtree(book / "_build" / "html", ignore_errors=True)
+    for page in seconds:        # read again by Sphinx (it does not look into the cache)
+        os.utime(source(page, book))
     command = [str(bin_dir / "jupyter-book"), "build", str(book.relative_to(root)),
-               "--warningiserror", "--keep-going", "--all"]
+               "--warningiserror", "--keep-going"] + (["--all"] if last[1:] != inputs[1:] else [])
     status = subprocess.run(command, cwd=root).returncode
     if status == 0:
-        (book / "_build" / STAMP).write_text(inputs)
+        stamp.write_text(" ".join(inputs))
     print(f"book: {'built' if status == 0 else 'FAILED'} in {time.monotonic() - t0:.0f} s",
           file=sys.stdout if status == 0 else sys.stderr)
     return status
