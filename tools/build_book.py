@@ -32,6 +32,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import os
 import shutil
@@ -148,21 +149,21 @@ def current(book: Path = BOOK, root: Path = ROOT) -> bool:
 
 
 class _Kernels:
-    """One kernel per worker thread, reused from chapter to chapter (``RESET`` between)."""
+    """One kernel per worker thread and one client of it, kept from chapter to chapter."""
 
     def __init__(self, book: Path, timeout: int):
-        self.book, self.timeout = book, timeout
-        self.local, self.started = threading.local(), []
+        self.book, self.timeout, self.local, self.started = book, timeout, threading.local(), []
 
     def execute(self, nb):
         """Execute a chapter's notebook; (it, seconds, traceback or None)."""
         from nbclient import NotebookClient
         from nbclient.exceptions import CellExecutionError, CellTimeoutError
 
-        km = self.kernel(nb.metadata.get("kernelspec", {}).get("name", "python3"))
+        km, kc = self.kernel(nb.metadata.get("kernelspec", {}).get("name", "python3"))
         client = NotebookClient(nb, km=km, timeout=self.timeout, allow_errors=False,
                                 record_timing=False,
                                 resources={"metadata": {"path": str(self.book)}})
+        client.kc = kc                  # this thread's, kept (it does not own the kernel)
         t0, error, reuse = time.monotonic(), None, False
         try:
             client.execute()
@@ -170,37 +171,36 @@ class _Kernels:
         except (CellExecutionError, CellTimeoutError):
             error = traceback.format_exc()
         finally:        # anything else (the kernel died) is reported by the caller
-            if client.kc is not None:
-                client.kc.stop_channels()
-            if not reuse and km.is_alive():     # whatever a failure left in it
-                km.shutdown_kernel(now=True)
+            if not reuse:               # whatever a failure left in it goes with it
+                self.close(km)
         return nb, time.monotonic() - t0, error
 
     def kernel(self, name: str):
-        """This thread's kernel (a new one if it has none alive), reset for a chapter."""
+        """This thread's kernel and client (new ones if it has none alive), reset."""
         from jupyter_client.manager import KernelManager
 
         km = getattr(self.local, "km", None)
         if km is None or not km.is_alive() or km.kernel_name != name:
             km = self.local.km = KernelManager(kernel_name=name)
             km.start_kernel(cwd=str(self.book))
-            self.started.append(km)
-        kc = km.client()
-        kc.start_channels()
-        try:
+            kc = self.local.kc = km.client()
+            self.started.append((km, kc, asyncio.get_event_loop_policy().get_event_loop()))
+            kc.start_channels()
             kc.wait_for_ready(timeout=60)
-            reply = kc.execute_interactive(RESET.format(book=str(self.book)), timeout=60,
-                                           store_history=False, output_hook=lambda msg: None)
-        finally:
-            kc.stop_channels()
+        reply = self.local.kc.execute_interactive(RESET.format(book=str(self.book)), timeout=60,
+                                                  store_history=False, output_hook=lambda m: None)
         if reply["content"]["status"] != "ok":
             raise RuntimeError(f"resetting the kernel failed: {reply['content']}")
-        return km
+        return km, self.local.kc
 
-    def close(self) -> None:
-        for km in self.started:
+    def close(self, which=None) -> None:
+        """Shut down kernel ``which`` (default all), its client and its thread's loop."""
+        for km, kc, loop in [k for k in self.started if which is None or k[0] is which]:
+            self.started.remove((km, kc, loop))
+            kc.stop_channels()
             if km.is_alive():
                 km.shutdown_kernel(now=True)
+            loop.close()            # a next kernel in its thread opens a new one
 
 
 def execute(book: Path = BOOK, root: Path = ROOT) -> tuple[dict[str, float], dict[str, str]]:
