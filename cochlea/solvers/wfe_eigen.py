@@ -404,8 +404,9 @@ def _least_attenuated(seg: Segments, n_waves: int, follow: bool, near: complex |
 
 
 #: How far the pairs jump at most when :func:`_follow` tracks them coarsely, m: on the
-#: paper's mesh (0.068 mm segments) jumps of 12 segments (0.82 mm) still landed on the
-#: neighbour-to-neighbour tracking's pairs at 0.5-16 kHz and jumps of 16 did not.
+#: paper's mesh (0.068 mm segments, the FE reading, two waves) jumps of 12 segments (0.82
+#: mm) still landed on the neighbour-to-neighbour tracking's pairs at 0.5-16 kHz, jumps of
+#: 16 missed at 16 kHz (and were halved).
 _JUMP = 0.5e-3
 
 
