@@ -454,8 +454,7 @@ def test_continuation_falls_back_to_zgeev_where_the_pairs_fail():
     forced here by starting every pair from one eigen-pair."""
     seg = segments.segment_stiffness(FE_READING, 1000.0, SMALL)
     ds, d, lr, e, et = wfe_eigen._duct_pencil(seg)
-    nb = len(e)
-    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
+    eo = wfe_eigen._pair_rows(e)
     g, c = wfe_eigen._bm_parts(seg, 10)
     nu, x = wfe_eigen._dense_duct(d, lr, e, et, g, c)
     start_x = np.broadcast_to(x[:, 0], (1, len(nu), len(nu))).copy()

@@ -133,11 +133,18 @@ def _duct_pencil(seg: Segments):
     return ds, d, ds.lr, e, np.ascontiguousarray(e.T)
 
 
-def _bm_parts(seg: Segments, n: int):
-    """Segment ``n``'s BM parts ``(g, c)`` of the duct-mode pencil (``n_bm x n_bm``)."""
+def _bm_parts(seg: Segments, n: int | slice = slice(None)):
+    """Segment ``n``'s BM parts ``(g, c)`` of the duct-mode pencil (``n_bm x n_bm``), or
+    every segment's (``(nx, n_bm, n_bm)``, the default)."""
     nb = len(seg.bm_index) // 2
     c = seg.bm[n, :nb, nb:]
     return 2 * (seg.bm[n, :nb, :nb] + c), c
+
+
+def _pair_rows(e: np.ndarray) -> np.ndarray:
+    """The products ``E_i E_k`` of the BM rows ``e`` (n_bm, n_face), as (n_bm^2, n_face):
+    every ``E diag(f) E^T`` is then one product (:func:`_continue_pairs`)."""
+    return (e[:, None, :] * e[None, :, :]).reshape(len(e) ** 2, e.shape[1])
 
 
 def _real_times(a: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -288,11 +295,9 @@ def _all_by_continuation(seg: Segments):
     into a ``zgeev`` segment need :func:`_track`'s matching.
     """
     ds, d, lr, e, et = _duct_pencil(seg)
-    nf, nb = len(d), len(e)
-    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, nf)
-    half = len(seg.bm_index) // 2
-    c_all = seg.bm[:, :half, half:]
-    g_all = 2 * (seg.bm[:, :half, :half] + c_all)
+    nf = len(d)
+    eo = _pair_rows(e)
+    g_all, c_all = _bm_parts(seg)
     nu = np.empty((seg.n, nf), dtype=complex)
     rows = np.empty((seg.n, nf, nf), dtype=complex)    # eigenvectors as rows
     starts = np.arange(0, seg.n, _RUN)
@@ -429,11 +434,8 @@ def _follow(seg: Segments, d, lr, e, et, nu, phi, h: int | None = None) -> None:
     n_seg, m = nu.shape
     if h is None:
         h = int(min(np.sqrt(n_seg), _JUMP / seg.mesh.spacing(seg.model)))
-    half = len(seg.bm_index) // 2
-    c_all = seg.bm[:, :half, half:]
-    g_all = 2 * (seg.bm[:, :half, :half] + c_all)
-    nb = len(e)
-    eo = (e[:, None, :] * e[None, :, :]).reshape(nb * nb, len(d))
+    g_all, c_all = _bm_parts(seg)
+    eo = _pair_rows(e)
     first = 0                                   # the pairs are right up to this segment
     while h > 1 and first < n_seg - 1:
         starts = np.arange(first, n_seg, h)
