@@ -315,16 +315,27 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
         d = (a - b) ** 2 / scale**2
         return np.array([d.real, d.imag])
 
-    sol = least_squares(residual, [x0 / model.length, z0], jac=_Secant(residual, 2.0),
-                        bounds=([0.0, 1e-3], [1.0, 2.0]), xtol=1e-12, ftol=1e-15, gtol=1e-15,
-                        max_nfev=200)
-    a, b = pair_at(sol.x)
-    k = 0.5 * (a + b)
-    res = float(abs(a - b) / abs(k))
+    start = [x0 / model.length, z0]
+    for _ in range(1 + _RESTARTS):
+        sol = least_squares(residual, start, jac=_Secant(residual, 2.0),
+                            bounds=([0.0, 1e-3], [1.0, 2.0]), xtol=1e-12, ftol=1e-15,
+                            gtol=1e-15, max_nfev=200)
+        a, b = pair_at(sol.x)
+        k = 0.5 * (a + b)
+        res = float(abs(a - b) / abs(k))
+        if sol.success and res <= 1e-3:
+            break
+        # the secant Jacobian can stall the trust region short of the root (its steps shrink
+        # to xtol where the updates have made it wrong): differences afresh from there
+        start = sol.x
     if not sol.success or res > 1e-3:
         raise RuntimeError(f"exceptional_point: no double eigenvalue found from the guess "
                            f"(x={x0!r} m, zeta={z0!r}); closest |k_a - k_b|/|k| = {res:.2e}")
     return ExceptionalPoint(float(sol.x[0] * model.length), float(sol.x[1]), complex(k), res)
+
+
+#: Fresh starts of the secant iteration from where it stalled, at most (:func:`exceptional_point`).
+_RESTARTS = 2
 
 
 class _Secant:
