@@ -36,7 +36,7 @@ def test_across_sections_values(across):
     assert abs(across.richardson["added_mass"] - across.added_mass_exact) < \
         abs(across.added_mass[-1] - across.added_mass_exact)
     # the paper grid's values (the FE chapter's and the WFE chapter's, pinned)
-    assert across.peak_place[1] * 1e3 == pytest.approx(20.563, abs=2e-3)
+    assert across.peak_place[1] * 1e3 == pytest.approx(20.569, abs=2e-3)
     assert across.damping_threshold[1] == pytest.approx(0.1771, abs=2e-4)
     assert across.damping_threshold[2] == pytest.approx(0.1720, abs=2e-4)   # 16 x 8
     # each halving changes them less, at orders between 1 and 2 (observed 1.30 for the

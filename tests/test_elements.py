@@ -126,16 +126,34 @@ def _radial_mode(sl):
     return u @ v[:, 0]
 
 
-def test_slice_first_natural_frequency_calibrated():
+def test_slice_calibrated_on_its_compliance_under_a_uniform_pressure():
     model, mesh = BoxModel(bm_mass=0.2), Mesh()
     sl, _, _ = segments.plate_modes(model, mesh)
-    kappa_r = segments.radial_eigenvalue(sl)
+    kappa_r, kappa_s = segments.radial_eigenvalue(sl), segments.radial_stiffness(sl)
     seg = segments.segment_stiffness(model, 1000.0, mesh)
-    # D(n) kappa_radial / m0 = s(x_n) / m0 = w_n(x_n)^2: the calibration of D(n); round-off.
-    np.testing.assert_allclose(seg.bending_stiffness * kappa_r / model.bm_mass,
-                               model.stiffness(seg.x) / model.bm_mass, rtol=1e-8)
+    # D(n) kappa_s = s(x_n): the calibration of D(n); round-off
+    np.testing.assert_allclose(seg.bending_stiffness * kappa_s, model.stiffness(seg.x),
+                               rtol=1e-12)
+    # with D = 1, the slice under a uniform unit pressure moves as much (modal displacement)
+    # as its x-uniform motions alone do with D = kappa_s / kappa_r
+    load, u = sl.coupling.sum(axis=1), sl.uniform
+    full = sl.modal @ np.linalg.solve(sl.stiffness, load)
+    beam = sl.modal @ u @ np.linalg.solve(u.T @ sl.stiffness @ u, u.T @ load)
+    assert full == pytest.approx(beam * kappa_r / kappa_s, rel=1e-12)
+    # ... which the continuum's beam (pi/B)^4 (Eq. 12) approaches; the ACM slice is softer by
+    # 1.7e-3 on 512 segments, about 15 times less at each doubling (O(Delta^4))
+    excess = [segments.radial_eigenvalue(s) / segments.radial_stiffness(s) - 1
+              for s in (segments.plate_modes(model, Mesh(nx=n))[0] for n in (512, 1024, 2048))]
+    assert excess[0] == pytest.approx(1.7e-3, rel=0.02)
+    assert 14 < excess[0] / excess[1] < 16 and 14 < excess[1] / excess[2] < 17
+    # on 256 segments, whose slice has a spurious mode 2 % below its radial one, 2.1e-2
+    coarse = segments.plate_modes(model, Mesh(nx=256))[0]
+    assert segments.radial_eigenvalue(coarse) / segments.radial_stiffness(coarse) - 1 == \
+        pytest.approx(2.14e-2, rel=0.01)
+    # so the in-vacuo radial mode sits above w_n(x) by half that on the paper's mesh
     np.testing.assert_allclose(np.sqrt(seg.bending_stiffness * kappa_r / model.bm_mass),
-                               model.natural_frequency(seg.x), rtol=1e-8)
+                               model.natural_frequency(seg.x) * (1 + excess[0]) ** 0.5,
+                               rtol=1e-12)
 
 
 @pytest.mark.parametrize("nx", [64, 512])
@@ -166,13 +184,18 @@ def test_slice_modal_projection_of_radial_mode_is_half(nx):
     assert sl.modal @ v == pytest.approx(0.5, abs=1e-3)
 
 
-@pytest.mark.parametrize("nx", [64, 256, 512])
+@pytest.mark.parametrize("nx", [64, 256, 512, 1024])
 @pytest.mark.filterwarnings("ignore::cochlea.discretisation.segments.PlateWarning")
 def test_slice_sine_mode_has_the_model_natural_frequency(nx):
-    """The x-uniform sine mode of every slice vibrates at w_n(x) of Eq. 11, on any mesh.
+    """The x-uniform sine mode of every slice vibrates at w_n(x) of Eq. 11, within half the
+    slice's excess compliance.
 
-    This is the BM mode that the fluid drives (Eq. 1); D(n) is calibrated on the slice's
-    first radial (x-uniform) eigenvalue, so the x-mesh must not change its frequency.
+    This is the BM mode that the fluid drives (Eq. 1). D(n) is calibrated on the slice's
+    compliance under a uniform pressure (segments.radial_stiffness), which the ACM slice's
+    bending along x raises above its x-uniform motions' by an excess e: the sine mode then
+    sits at sqrt(1 + e) w_n. On the paper's mesh and finer that is within 1e-3 of w_n; on
+    the meshes on which segment_stiffness warns of a spurious mode (64 and 256 segments)
+    it is not.
     """
     model, mesh = BoxModel(bm_mass=0.2), Mesh(nx=nx)
     sl, _, _ = segments.plate_modes(model, mesh)
@@ -181,9 +204,11 @@ def test_slice_sine_mode_has_the_model_natural_frequency(nx):
     seg = segments.segment_stiffness(model, 1000.0, mesh)
     x = seg.x
     freq = np.sqrt(seg.bending_stiffness * rq / model.bm_mass)
-    # Tolerance 1e-3 relative in frequency: four times the y-discretisation error of the
-    # sine (2.6e-4) -- the BM map w_n(x) of Eq. 11 should not depend on the x-mesh more.
-    np.testing.assert_allclose(freq, model.natural_frequency(x), rtol=1e-3)
+    excess = segments.radial_eigenvalue(sl) / segments.radial_stiffness(sl) - 1
+    # Tolerance 3e-4 relative in frequency: the y-discretisation error of the sine (2.6e-4)
+    np.testing.assert_allclose(freq, model.natural_frequency(x) * np.sqrt(1 + excess),
+                               rtol=3e-4)
+    assert (np.abs(freq / model.natural_frequency(x) - 1).max() < 1e-3) == (nx >= 512)
 
 
 def test_slice_lowest_mode_is_radial_on_the_paper_mesh():

@@ -202,39 +202,20 @@ def test_the_stapes_load_inverts_and_reads_the_smooth_reflection():
 
 
 def test_the_bump_s_reflection_converges_with_nx():
-    """R changes by 1.04 % from 512 to 1024 segments, then by 0.054 % (an observed order of
-    4.3): within 1 % from 1024 segments on, not yet from 512. The change is R's phase
-    (|R| moves by 0.09 %), the smooth slow wave's round trip to the bump: its wavenumber on
-    512 segments is 9e-4 too large all along the path, because the plate slice, calibrated
-    on its x-uniform radial mode, is softer than that under the fluid's load, by 1.7e-3 on
-    512 segments (Delta / B = 0.23) and about 16 times less at each doubling: O(Delta^4).
-    Neither the bump's sampling (element averages of g instead of the centres' values move
-    R by 1.06 %, then 0.066 %; a bump of 1 mm instead of 0.25 mm by 0.76 %) nor the fluid's
-    dispersion ((k Delta)^2 / 24 = 8e-6 at 1 mm, where the wavenumber is off by 9e-4)."""
+    """R changes by 0.15 % from 512 to 1024 segments, by 0.029 % to 2048 and by 0.002 % to
+    4096 (observed orders 2.4, then 3.8): within 1 % from 512 segments on, and less at each
+    doubling. Most of it (0.13 %) is R's phase, the round trip of the smooth slow wave from the
+    stapes to the bump, whose wavenumber at 1 mm is converged to 1.4e-5 on 512 segments,
+    because the plate slice is calibrated on its compliance under a uniform pressure
+    (segments.radial_stiffness). (Calibrated on its x-uniform radial eigenvalue instead,
+    that wavenumber was 9e-4 too large on 512 segments and R changed by 1.04 % to 1024.)"""
     nxs = (512, 1024, 2048)
     r = [emission.fe_emission(rough(1e-3), F, Mesh(nx=n)).reflection for n in nxs]
     first, second = abs(r[1] - r[0]) / abs(r[1]), abs(r[2] - r[1]) / abs(r[2])
-    assert second < first / 4 and second < 0.01
-    assert abs(abs(r[1]) / abs(r[0]) - 1) < first / 5
-    # the phase change is the round trip of the smooth slow wave from the stapes to the bump
-    trip, k_1mm = [], []
-    for n in nxs[:2]:
-        w = wfe.analyse(FE_READING, F, Mesh(nx=n), n_waves=1)
-        path = np.concatenate([[0.0], np.cumsum(w.k[:, 0].real) * w.delta])
-        trip.append(2 * np.interp(10e-3, np.arange(n + 1) * w.delta, path))
-        k_1mm.append(np.interp(1e-3, w.x, w.k[:, 0].real))
-    assert np.angle(r[1] / r[0]) == pytest.approx(trip[0] - trip[1], rel=0.15)
-    # the plate slice: its compliance under a uniform pressure over the x-uniform mode's
-    excess = []
-    for n in nxs:
-        sl = segments.plate_modes(FE_READING, Mesh(nx=n))[0]
-        load, u = sl.coupling.sum(axis=1), sl.uniform
-        full = sl.modal @ np.linalg.solve(sl.stiffness, load)
-        beam = sl.modal @ u @ np.linalg.solve(u.T @ sl.stiffness @ u, u.T @ load)
-        excess.append(full / beam - 1)
-    assert excess[0] > 14 * excess[1] > 14 ** 2 * excess[2] > 0
-    # ... and the long wave's k ~ compliance^(1/2) moves by half as much
-    assert k_1mm[0] / k_1mm[1] - 1 == pytest.approx((excess[0] - excess[1]) / 2, rel=0.15)
+    assert first < 0.01 and second < first / 4
+    k_1mm = [np.interp(1e-3, w.x, w.k[:, 0].real)
+             for w in (wfe.analyse(FE_READING, F, Mesh(nx=n), n_waves=1) for n in nxs[:2])]
+    assert abs(k_1mm[0] / k_1mm[1] - 1) < 3e-5
 
 
 def test_the_sweep_route_equals_the_single_frequency_route(tmp_path):

@@ -239,12 +239,12 @@ def test_pinned_fe_peak_of_the_book_reading(reading_result):
     """The FE peak of the book's FE figures (plate mass 0.2, stiffness from 0.2 + the grid's
     added mass, 1 kHz, Mesh()), so that ``pytest tests/`` catches drift without the book.
 
-    Values as of this commit (20.563 mm, 19.561 dB); 1e-6 relative: round-off across BLAS
+    Values as of this commit (20.569 mm, 19.562 dB); 1e-6 relative: round-off across BLAS
     and LAPACK builds (the solve is backward stable; observed repeatability ~1e-12).
     """
     x_peak, level = fe.peak(reading_result.x, reading_result.v_bm)
-    assert x_peak == pytest.approx(0.02056297473381387, rel=1e-6)
-    assert level == pytest.approx(19.560927992716298, rel=1e-6)
+    assert x_peak == pytest.approx(0.020569002225210284, rel=1e-6)
+    assert level == pytest.approx(19.56160051344553, rel=1e-6)
 
 
 # ---- peak ---------------------------------------------------------------------------------

@@ -40,11 +40,13 @@ def _wfe_slow_at(x: float, nx: int) -> complex:
 def test_wfe_slow_wave_converges_to_safe(x):
     k_safe = safe_wavenumbers(MODEL, 1000.0, Mesh(), x)[0]
     errors = [abs(_wfe_slow_at(x, nx) / k_safe - 1) for nx in (512, 1024)]
-    # Observed 9e-4 / 1.2e-3 at nx = 512, 6e-5 / 4e-5 at 1024: the WFE's discretisation
-    # along x (the fluid's O((k Delta)^2) and the plate slice's faster-decaying x-bending
-    # pollution) -- the SAFE model has none. Bounds: 2e-3 and 1.5e-4, and a drop by >4x.
-    assert errors[0] < 2e-3 and errors[1] < 1.5e-4, errors
-    assert errors[1] < errors[0] / 4
+    # Observed 3e-5, 2e-5 and 1.9e-4 at nx = 512 (5, 10, 18 mm), 4e-6, 7e-7 and 5.3e-5 at
+    # 1024: the WFE's discretisation along x, which the SAFE model has none of; where the
+    # wave is shortest (18 mm) the fluid's O((k Delta)^2), a drop by 3.5, then 4.2 at 2048.
+    # (With the slice calibrated on its radial eigenvalue rather than its compliance,
+    # segments.radial_stiffness, its bending along x had added 9e-4 at 512 at every place.)
+    assert errors[0] < 2.5e-4 and errors[1] < 6e-5, errors
+    assert errors[1] < errors[0] / 3
 
 
 def test_safe_rigid_bm_limit_is_the_duct():

@@ -122,7 +122,7 @@ def test_large_slices_are_solved_as_bands_to_round_off(ny_bm):
     seg = segments.segment_stiffness(PAPER, 1000.0, mesh)
     sl = segments.plate_modes(PAPER, mesh)[0]
     assert sl.stiffness.shape[0] > segments.BANDED_FROM            # the banded path
-    alpha = plate_stiffness(PAPER, 1000.0, seg.x) / segments.radial_eigenvalue(sl)
+    alpha = plate_stiffness(PAPER, 1000.0, seg.x) / segments.radial_stiffness(sl)
     a = alpha[:, None, None] * sl.stiffness - (2 * np.pi * 1000.0) ** 2 * PAPER.bm_mass * sl.mass
     dense = -PAPER.chambers * np.linalg.solve(a, np.broadcast_to(sl.coupling, (512,) +
                                                                  sl.coupling.shape))

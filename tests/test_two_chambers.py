@@ -133,9 +133,11 @@ def test_fast_wave_does_not_move_the_bm_whatever_the_heights(height_st):
 @pytest.mark.parametrize("frequency", [300.0, 1000.0])
 def test_slow_wave_against_the_long_wave_two_duct_model(frequency):
     """Unequal chambers (H_ST = H_SV / 2): the WFE slow wave against the quadratic's slow
-    root where the wave is long (|k| H_SV < 0.3). The tolerance is the grid's: the ACM
-    plate's non-conformity at Delta ~ B / ny_bm (1.1e-2 at nx = 256, 1.5e-3 at the paper's
-    512, 7e-4 at 1024, measured) and O((kH)^2)."""
+    root where the wave is long (|k| H_SV < 0.3). They differ by about 7e-4 on 512 and on
+    1024 segments alike (measured: also with 8 plate elements across the BM, and with the
+    bound |k| H_SV < 0.15): not the grid's along x. (With the slice calibrated on its radial
+    eigenvalue instead of its compliance, segments.radial_stiffness, the ACM plate's
+    non-conformity had made it 1.1e-2 at nx = 256, 1.5e-3 at 512 and 7e-4 at 1024.)"""
     tc = chambers.TwoChamberModel(PAPER, height_st=0.5e-3)
     errors = []
     for mesh in (LONG, Mesh(nx=1024, ny_bm=4, ny_rest=1, nz=1)):
@@ -145,8 +147,8 @@ def test_slow_wave_against_the_long_wave_two_duct_model(frequency):
         assert long.sum() > 50
         errors.append(float(np.max(np.abs(waves.k[long, 0] - k_slow[long])
                                    / np.abs(k_slow[long]))))
-    assert errors[0] < 3e-3
-    assert errors[1] < 0.6 * errors[0]                 # it is the grid's: it falls with nx
+    assert errors[0] < 1e-3
+    assert errors[1] == pytest.approx(errors[0], rel=0.1)      # refining x leaves it
 
 
 def test_slow_wave_pressures_on_the_two_sides():

@@ -225,11 +225,11 @@ def test_verify_matches_the_explicit_checks(paper_waves):
 def test_pinned_slow_wave_largest_re_k():
     """The tracked slow wave's largest Re k for the book's FE reading (1 kHz, Mesh()).
 
-    Value as of this commit (19.842 1/mm); 1e-6 relative: round-off across BLAS/LAPACK
+    Value as of this commit (19.844 1/mm); 1e-6 relative: round-off across BLAS/LAPACK
     builds (zgeev on 45 x 45 blocks; observed repeatability ~1e-13).
     """
     waves = wfe.analyse(FE_READING, 1000.0, Mesh())
-    assert waves.k[:, 0].real.max() == pytest.approx(19841.858032691172, rel=1e-6)
+    assert waves.k[:, 0].real.max() == pytest.approx(19844.43927776639, rel=1e-6)
 
 
 # ---- read-only results --------------------------------------------------------------------

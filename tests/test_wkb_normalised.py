@@ -96,22 +96,23 @@ def test_decompose_wkb_rejects_foreign_normalisation(paper_case, slow_case):
 
 
 def test_a_wave_at_its_round_off_floor_counts_as_converged():
-    """Table 1 read literally, its waves by zgeev on every segment (method="dense"): wave
-    12's iteration contracts by about 30 per step down to ~1.5e-12, where round-off stops it
-    just above tol = 1e-12; it has converged (no warning), while the slow wave's iteration
-    still runs away (not converged). (The default continuation's eigen-pairs are more
-    accurate: there wave 12 falls below tol, 6e-13, without reaching the floor.)"""
+    """Table 1 read literally, its waves by zgeev on every segment (method="dense"), to
+    tol = 3e-13: wave 45's iteration falls from ~3e-7 to ~6e-13 in two steps, then repeats
+    that change to its last digits: round-off stops it above tol, and it has converged (no
+    warning), while the slow wave's iteration runs away (not converged)."""
     from cochlea import Study
 
     study = Study()
     waves = wfe.analyse(study.model("fe"), study.frequency, study.mesh, method="dense")
+    tol = 3e-13
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
-        norm = decomposition.wkb_normalise(waves, iterate=True)
-    h = norm.history[:, 11]
+        norm = decomposition.wkb_normalise(waves, iterate=True, tol=tol)
+    h = norm.history[:, 44]
     h = h[np.isfinite(h)]
-    assert norm.converged[11] and not norm.converged[0]
-    assert h[-1] < decomposition.ROUND_OFF_FLOOR * 1e-12 and h[-1] >= 0.5 * h[-2]
+    assert norm.converged[44] and not norm.converged[0]
+    assert tol < h[-1] < decomposition.ROUND_OFF_FLOOR * tol and h[-1] >= 0.5 * h[-2]
+    assert h[-1] == pytest.approx(h[-2], rel=1e-6)      # the same change again: round-off
     assert np.all(h[1:-1] < 0.5 * h[:-2])  # it fell steadily until the floor
 
 

@@ -54,7 +54,7 @@ from .elements import BMSlice, bm_slice, linear_1d
 from .section import CrossSection, _model_mesh, cross_section
 
 __all__ = ["Segments", "segment_stiffness", "plate_modes",
-           "PlateWarning", "radial_eigenvalue", "with_plate",
+           "PlateWarning", "radial_eigenvalue", "radial_stiffness", "with_plate",
            "stapes_flux"]
 
 
@@ -98,13 +98,13 @@ def plate_modes(model: BoxModel, mesh: Mesh):
 
 @functools.lru_cache(maxsize=32)
 def _plate(delta: float, bm_width: float, ny_bm: int):
-    """The slice, its in-vacuo modes and its radial eigenvalue, computed once per geometry
-    (a pure function of the three numbers; the arrays are read-only so that the cached
-    values cannot be changed by a caller)."""
+    """The slice, its in-vacuo modes, its radial eigenvalue and its radial stiffness, computed
+    once per geometry (a pure function of the three numbers; the arrays are read-only so that
+    the cached values cannot be changed by a caller)."""
     sl = bm_slice(delta, bm_width, ny_bm)
     sl = BMSlice(**{f.name: _seal(getattr(sl, f.name)) for f in dataclasses.fields(sl)})
     kappa, phi = scipy.linalg.eigh(sl.stiffness, sl.mass)
-    return sl, _seal(kappa), _seal(phi), radial_eigenvalue(sl)
+    return sl, _seal(kappa), _seal(phi), radial_eigenvalue(sl), radial_stiffness(sl)
 
 
 #: Slices of more DOFs than this are solved as band matrices (:func:`_plate_solve`): for 512
@@ -168,8 +168,9 @@ def radial_eigenvalue(sl) -> float:
     The slice bending across the width like a beam, ``~ (pi/B)^4`` for unit ``D`` and mass.
     The ACM plate is non-conforming: when a slice is longer than its elements are wide
     (``Delta > B / ny_bm``), a mode that also bends the slice along x falls *below* this one
-    (on the paper's mesh by 0.1%, with 256 segments by 2%, with 64 by 55%), so the stiffness
-    is calibrated on this eigenvalue, not on the slice's lowest.
+    (on the paper's mesh by 0.1%, with 256 segments by 2%, with 64 by 55%). The plate's
+    stiffness is calibrated on :func:`radial_stiffness`, which equals this eigenvalue in
+    the continuum limit.
 
     Examples
     --------
@@ -182,6 +183,36 @@ def radial_eigenvalue(sl) -> float:
     u = sl.uniform
     return float(scipy.linalg.eigh(u.T @ sl.stiffness @ u, u.T @ sl.mass @ u,
                                    eigvals_only=True)[0])
+
+
+def radial_stiffness(sl) -> float:
+    """The stiffness per unit bending stiffness on which the plate is calibrated, 1/m⁴.
+
+    ``D(x) = s(x) / kappa_s`` (Eq. 12) with ``kappa_s = kappa_r C_u / C``: ``kappa_r`` the
+    :func:`radial_eigenvalue`, ``C`` the modal displacement ``modal^T K^-1 f`` (the BM
+    displacement of Eq. 22) of the slice under a uniform unit pressure ``f`` and ``C_u`` the
+    same within its x-uniform motions. The slice then has, under a uniform pressure, the
+    compliance that its x-uniform radial beam (the continuum's slice, which bends only
+    across the width) has with ``D = s / kappa_r``. The ACM slice also bends along x under
+    that pressure, so ``C > C_u``: by 1.7e-3 on the paper's 512 segments, about 15 times
+    less at each doubling of ``nx`` (``O(Delta^4)``), and by 2.1e-2 on 256, where the slice
+    has a spurious mode (:func:`radial_eigenvalue`). Calibrated on ``kappa_r``, the FE's long slow
+    wave carried that softness: on 512 segments its wavenumber at 1 mm at 4 kHz was 9e-4
+    above 1024 segments' (with ``kappa_s`` 1.4e-5), and a reflection from 10 mm changed by
+    1 % from 512 to 1024 segments (with ``kappa_s`` 0.15 %, a test).
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> sl = plate_modes(BoxModel(), Mesh())[0]
+    >>> round(radial_stiffness(sl) / radial_eigenvalue(sl), 4)
+    0.9983
+    """
+    check_instance("sl", sl, BMSlice, "a cochlea.elements.BMSlice")
+    load, u = sl.coupling.sum(axis=1), sl.uniform
+    full = sl.modal @ np.linalg.solve(sl.stiffness, load)
+    uniform = sl.modal @ u @ np.linalg.solve(u.T @ sl.stiffness @ u, u.T @ load)
+    return radial_eigenvalue(sl) * float(uniform / full)
 
 
 @dataclass(frozen=True)
@@ -403,7 +434,7 @@ def segment_stiffness(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     kx, mx = linear_1d(delta)
     k0sq = (omega / model.sound_speed) ** 2
     fluid = _fluid(kx, mx, cs, k0sq)
-    sl, kappa, _, kappa_radial = _plate(delta, model.bm_width, mesh.ny_bm)
+    sl, kappa, _, kappa_radial, _ = _plate(delta, model.bm_width, mesh.ny_bm)
     if kappa[0] < 0.99 * kappa_radial:
         warnings.warn(
             f"the BM slice (Delta = {delta:.3g} m, {mesh.ny_bm} plate elements across "
@@ -435,13 +466,14 @@ def _assemble(model: BoxModel, mesh: Mesh, frequency: float, x: np.ndarray,
               fluid: np.ndarray) -> Segments:
     """The segments centred at ``x`` (m) from their fluid part: the plate's condensation."""
     omega = 2 * math.pi * frequency
-    sl, _, _, kappa_radial = _plate(mesh.spacing(model), model.bm_width, mesh.ny_bm)
-    # D(n): the slice's first radial (x-uniform) in-vacuo frequency = sqrt(s(x_n) / m0)
-    bending = model.stiffness(x) / kappa_radial
+    sl, _, _, _, kappa_s = _plate(mesh.spacing(model), model.bm_width, mesh.ny_bm)
+    # D(n): the slice's compliance under a uniform pressure is its radial beam's, 1 / s(x_n)
+    # (radial_stiffness)
+    bending = model.stiffness(x) / kappa_s
     # A(n) = D(n)(1 + i eta) K - w^2 m0 M, solved by LU with partial pivoting (the slice's
     # in-vacuo eigenvalues span many decades when Delta << B / ny_bm, so a modal expansion
     # of A^-1 would lose the radial mode's accuracy)
-    alpha = plate_stiffness(model, frequency, x) / kappa_radial
+    alpha = plate_stiffness(model, frequency, x) / kappa_s
     beta = omega**2 * model.bm_mass
     key = (mesh.spacing(model), model.bm_width, mesh.ny_bm)
     recovery = -model.chambers * _plate_solve(key, alpha, beta)

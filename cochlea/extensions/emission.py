@@ -98,7 +98,7 @@ from ..discretisation.section import cross_section
 from ..discretisation.segments import (
     Segments,
     plate_modes,
-    radial_eigenvalue,
+    radial_stiffness,
     segment_stiffness,
     stapes_flux,
     with_plate,
@@ -583,7 +583,7 @@ def _bending(seg: Segments, w: np.ndarray) -> np.ndarray:
     ``psi^T (d D~ / d(eps g)) psi`` of the face pressures that give them."""
     model = seg.model
     sl = plate_modes(model, seg.mesh)[0]
-    alpha = plate_stiffness(model, seg.frequency, seg.x) / radial_eigenvalue(sl)
+    alpha = plate_stiffness(model, seg.frequency, seg.x) / radial_stiffness(sl)
     energy = np.einsum("ni,ij,nj->n", w, sl.stiffness, w)
     return (model.rho * seg.omega**2 / model.chambers) * alpha * energy
 

@@ -5,9 +5,9 @@ A partition gives the two things the rest of the package asks of the BM:
 * its point impedance ``Z_BM(x, w)`` per area (Pa s/m), for the dispersion relation
   (Eqs. 5-10), the 1D model and the state-space model;
 * the complex stiffness per area ``kappa(x, w)`` (Pa/m) of the FE/SAFE plate, whose slices
-  are calibrated so that their first radial in-vacuo mode has the stiffness ``s(x)``
-  (Eq. 12): the plate's complex bending stiffness is ``kappa(x, w) / kappa_radial``
-  (:func:`cochlea.discretisation.segments.radial_eigenvalue`).
+  are calibrated so that under a uniform pressure they are as compliant as their x-uniform
+  radial beam of stiffness ``s(x)`` (Eq. 12): the plate's complex bending stiffness is
+  ``kappa(x, w) / kappa_s`` (:func:`cochlea.discretisation.segments.radial_stiffness`).
 
 ``BoxModel.partition`` selects one (``None``, the default, is :class:`Passive`: every
 existing result unchanged). The two damping laws of the paper are kept as they are:

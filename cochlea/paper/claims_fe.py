@@ -46,8 +46,8 @@ def _on_half_mesh(study, reading, quantity):
     with warnings.catch_warnings():
         # On 256 segments the BM slices are longer than the plate elements are wide, and the
         # non-conforming ACM slice has a spurious mode 2% below its radial one (PlateWarning).
-        # The stiffness is calibrated on the radial mode, so the FE response does not depend
-        # on it (segments.radial_eigenvalue); the full FE chapter explains this in prose.
+        # The stiffness is calibrated on the slice's compliance, that mode's share included
+        # (segments.radial_stiffness); the full FE chapter explains this in prose.
         warnings.simplefilter("ignore", PlateWarning)
         return quantity(study, case=reading, mesh=half)
 

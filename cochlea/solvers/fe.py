@@ -549,8 +549,8 @@ def _plate_loss(seg: Segments) -> np.ndarray:
     """``Im`` of each segment's complex bending factor: ``D(n) eta`` for the passive plate,
     whatever its partition's complex stiffness (:func:`cochlea.model.partition.plate_stiffness`)
     for another, negative where an active BM feeds power in. Per unit of ``K``."""
-    from ..discretisation.segments import radial_eigenvalue
+    from ..discretisation.segments import radial_stiffness
     from ..model.partition import plate_stiffness
 
     sl = plate_modes(seg.model, seg.mesh)[0]
-    return np.imag(plate_stiffness(seg.model, seg.frequency, seg.x)) / radial_eigenvalue(sl)
+    return np.imag(plate_stiffness(seg.model, seg.frequency, seg.x)) / radial_stiffness(sl)
