@@ -318,16 +318,19 @@ def test_n_waves_follows_the_dense_paths_waves(paper_waves):
     np.testing.assert_allclose(overlap, 1.0, atol=1e-7)
 
 
-@pytest.mark.parametrize("model, frequency, h", [
-    (FE_READING, 4000.0, None),     # the default jumps (7 segments): every run lands
-    (FE_READING, 4000.0, 22),       # too long beyond the peak: halved from the first miss
+@pytest.mark.parametrize("model, frequency, h, m", [
+    (FE_READING, 4000.0, None, 3),  # the default jumps (7 segments): every run lands
+    (FE_READING, 4000.0, 22, 3),    # too long beyond the peak: halved from the first miss
+    # twelve waves: a step whose shift is an eigenvalue to round-off (a singular system)
+    # stops that pair alone, and the twelfth wave's jump lands on another pair once
+    (FE_READING, 4000.0, None, 12),
     # Table 1 read literally: waves crossing in the cut-off region (and shorter than 4
     # elements near the peak: the aliasing warning, of no matter to the tracking)
-    pytest.param(BoxModel(), 4000.0, None, marks=ALIASING),
-    pytest.param(BoxModel(), 16000.0, 64, marks=ALIASING),
+    pytest.param(BoxModel(), 4000.0, None, 3, marks=ALIASING),
+    pytest.param(BoxModel(), 16000.0, 64, 3, marks=ALIASING),
 ])
 def test_following_by_runs_is_the_neighbour_to_neighbour_tracking(monkeypatch, model,
-                                                                   frequency, h):
+                                                                   frequency, h, m):
     """The waves followed by jumps and side-by-side runs are those followed one segment at a
     time (h=1): also where jumps miss and are halved, and where the slow wave meets other
     evanescent pairs apical of its peak (a jump's pairs are only a check). The same pairs
@@ -338,11 +341,21 @@ def test_following_by_runs_is_the_neighbour_to_neighbour_tracking(monkeypatch, m
     found = []
     for step in (1, h):
         monkeypatch.setattr(wfe_eigen, "_follow", functools.partial(follow, h=step))
-        found.append(wfe.analyse(seg, n_waves=3))
+        found.append(wfe.analyse(seg, n_waves=m))
     one, runs = found
     np.testing.assert_allclose(runs.k, one.k, rtol=1e-9)
     np.testing.assert_allclose(np.abs(np.einsum("nkj,nkj->nj", one.phi.conj(), runs.phi)),
                                1.0, atol=1e-9)
+
+
+def test_a_singular_system_in_a_batch_is_solved_alone():
+    a = np.array([np.eye(3), np.zeros((3, 3)), 2 * np.eye(3)], dtype=complex)
+    b = np.ones((3, 3, 1), dtype=complex)
+    z, singular = wfe_eigen._solve_each(a, b)
+    assert singular.tolist() == [False, True, False]
+    np.testing.assert_allclose(z, [[1, 1, 1], [0, 0, 0], [0.5, 0.5, 0.5]])
+    z, singular = wfe_eigen._solve_each(a[::2], b[::2])
+    assert not singular.any() and z.shape == (2, 3)
 
 
 @pytest.mark.parametrize("ny_bm, nz", [(4, 4), (8, 8)])

@@ -236,10 +236,10 @@ def _continue_pairs(d, lr, e, eo, g, c, x):
         res = np.linalg.norm(sy + q[:, None] * cy, axis=1) / (scale_s[s] + np.abs(q) * scale_c[s])
         return q, res, cy
 
-    nu, _, cx[:] = quotient(x, g[seg], c[seg], seg)          # the first shifts
+    nu, res, cx[:] = quotient(x, g[seg], c[seg], seg)          # the first shifts
     active = np.arange(n_b * m)
     eye = np.eye(nb)
-    ok = True
+    failed = np.zeros(n_b, dtype=bool)
     for _ in range(_STEPS):
         if not active.size:
             break
@@ -249,19 +249,26 @@ def _continue_pairs(d, lr, e, eo, g, c, x):
         t = dv * cx[active]
         f = (dv @ eo.T).reshape(len(active), nb, nb)       # E diag(dv_j) E^T
         h = gs + na[:, None, None] * cs
-        try:
-            z = np.linalg.solve(eye + h @ f, h @ (t @ e.T)[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:
-            ok = False
-            break
+        z, singular = _solve_each(eye + h @ f, h @ (t @ e.T)[:, :, None])
+        if singular.any():
+            # a shift that is an eigenvalue to round-off makes its system singular, the
+            # usual end of Rayleigh quotient iteration: that pair stops where it is,
+            # converged if its residual says so, and its segment fails otherwise
+            stop = active[singular]
+            failed[seg[stop[res[stop] > _RESIDUAL]]] = True
+            keep = ~singular
+            active, s, gs, cs, na = active[keep], s[keep], gs[keep], cs[keep], na[keep]
+            dv, t, z = dv[keep], t[keep], z[keep]
+            if not active.size:
+                break
         y = t - dv * (z @ e)
         y /= np.linalg.norm(y, axis=1, keepdims=True)
-        q, res, cy = quotient(y, gs, cs, s)
-        x[active], nu[active], cx[active] = y, q, cy
+        q, r, cy = quotient(y, gs, cs, s)
+        x[active], nu[active], cx[active], res[active] = y, q, cy, r
         # converged: a backward-stable pair, whose quotient no longer moves (so that a
         # small nu, a long wave, is accurate relative to itself, not only to |2 s|)
-        active = active[~((res <= _RESIDUAL) & (np.abs(q - na) <= _STILL * np.abs(q)))]
-    accepted = np.full(n_b, ok)
+        active = active[~((r <= _RESIDUAL) & (np.abs(q - na) <= _STILL * np.abs(q)))]
+    accepted = ~failed
     accepted[seg[active]] = False
     x, nu, cx = x.reshape(n_b, m, nf), nu.reshape(n_b, m), cx.reshape(n_b, m, nf)
     accepted &= np.all(np.isfinite(nu), axis=1) & np.all(np.isfinite(x), axis=(1, 2))
@@ -271,6 +278,22 @@ def _continue_pairs(d, lr, e, eo, g, c, x):
     off[:, np.arange(m), np.arange(m)] = 0.0
     accepted &= ~(off.max(axis=(1, 2)) > _BIORTHOGONAL)
     return nu, x, accepted
+
+
+def _solve_each(a, b):
+    """``a^-1 b`` for a batch ``a (B, n, n)``, ``b (B, n, 1)`` -> ``(B, n)``, and which of
+    the systems are singular (their rows zero): one batched LU, or one per system when
+    one of them is singular."""
+    try:
+        return np.linalg.solve(a, b)[:, :, 0], np.zeros(len(a), dtype=bool)
+    except np.linalg.LinAlgError:
+        z, singular = np.zeros(b.shape[:2], dtype=complex), np.zeros(len(a), dtype=bool)
+        for i in range(len(a)):
+            try:
+                z[i] = np.linalg.solve(a[i], b[i])[:, 0]
+            except np.linalg.LinAlgError:
+                singular[i] = True
+        return z, singular
 
 
 #: Segments a run of continuation covers (from one zgeev at its start); runs go side by side.
