@@ -99,6 +99,7 @@ sphinx:
       - [py:class, '(\d+ )?([a-z]{1,2}|[A-Z])(_[a-z0-9]+)*( \+ (\d+|q))?|\d+( \+ q)?']
       - [py:class, '\{?(\d+|"[^"]*")\}?']
       - [py:class, 'concurrent\.futures\.Executor|os\.PathLike|matplotlib\.figure\.Figure']
+      - [py:class, 'matplotlib\.animation\.FuncAnimation|matplotlib\.artist\.Artist']
     # Figures and tables numbered across the whole book (no chapter prefix), so that the
     # numbers can match the paper's "Fig. 1" ... "Fig. 7" and "Table 1".
     numfig: true

@@ -39,7 +39,7 @@ from .box_model import fig1_box_model, table1_markdown, table1_rows
 from .chambers import chamber_pressures, chamber_response, chamber_wavenumbers, round_window_effect
 from .decomposition import backward_waves, fig7_decomposition
 from .emission import echo_origin, emission_ensemble, emission_routes, wave_pairs_response
-from .fields import box_field_3d, click_movie, to_html, travelling_wave
+from .fields import Movie, box_field_3d, click_movie, to_html, travelling_wave
 from .frequency import best_frequency_map, click_image, click_waveforms, tuning_along, tuning_curves
 from .full_fe import fig3_response, place_map, readings_response
 from .performance import cost_growth, section_growth, sweep_scaling
@@ -60,6 +60,6 @@ __all__ = ["PALETTE", "table1_rows", "table1_markdown", "fig1_box_model", "fig2_
            "chamber_pressures", "round_window_effect", "active_wavenumbers",
            "active_responses", "growth_rates", "strip_dispersion", "coupled_waves",
            "joined_response", "propagation_counts", "sweep_scaling", "echo_origin",
-           "emission_routes", "emission_ensemble", "wave_pairs_response", "travelling_wave",
-           "click_movie", "to_html",
+           "emission_routes", "emission_ensemble", "wave_pairs_response", "Movie",
+           "travelling_wave", "click_movie", "to_html",
            "box_field_3d", "verdict_counts"]
