@@ -20,9 +20,10 @@ touches only the ``2 (ny_bm + 1)`` nodes on the BM and is evaluated for all segm
 once (one batched LU solve of the small plate systems; on fine cross-sections one banded
 LU per slice, ``BANDED_FROM``).
 
-The plate's bending stiffness ``D(n)`` is set so that the slice's first radial in-vacuo
-natural frequency (the mode uniform along the slice) is ``sqrt(s(x_n) / m_0)`` of the model
-at the segment centre (Eqs. 11, 12).
+The plate's bending stiffness ``D(n)`` is set so that, under a uniform pressure, the slice is
+as compliant as its x-uniform radial beam of stiffness ``s(x_n)`` (Eq. 12) at the segment
+centre, a beam whose natural frequency is ``sqrt(s(x_n) / m_0)`` (Eq. 11): see
+:func:`radial_stiffness`.
 """
 
 from __future__ import annotations
