@@ -257,7 +257,8 @@ def exceptional_point(model: BoxModel, frequency: float, mesh: Mesh | None = Non
     here directly, on a single segment at a continuous position ``x``: the squared
     difference of the two wavenumbers, an analytic function of ``(x, zeta)``, is driven to
     zero (``scipy.optimize.least_squares``, its Jacobian by Broyden's secant updates after
-    differences at the start), following the pair from the guess. It is an
+    differences at the start, and from fresh differences again where the updates stall
+    it), following the pair from the guess. It is an
     independent route to the threshold (no tracking along 512 segments), and cheap enough
     for refined cross-sections.
 
