@@ -187,3 +187,36 @@ def test_section_growth_draws_points_and_the_fitted_line():
 def test_section_growth_bad_input(call, error, pattern):
     with pytest.raises(error, match=pattern):
         call()
+
+
+def test_a_movie_s_blitted_frames_are_its_full_drawings():
+    """to_html draws a Movie's fixed parts once and its changing artists over them: each
+    frame as a full drawing of the figure would be, but for the antialiased pixels where
+    the line crosses the grid (measured: 12 of 180,096 on the click's last frame), and
+    the figure is left as it was (its dpi, its canvas, frame 0 drawn)."""
+    import base64
+    import io
+    import re
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    t, x = np.linspace(0, 5e-3, 200), np.linspace(0.001, 0.035, 256)
+    movie = plotting.click_movie(t, x, np.sin(6e3 * t[None, :] - 300 * x[:, None]), frames=5)
+    fig = movie.figure
+    canvas, dpi = fig.canvas, fig.dpi
+    frames = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", plotting.to_html(movie))
+    assert len(frames) == 5 and fig.canvas is canvas and fig.dpi == dpi
+    assert not any(a.get_animated() for a in movie.changing)
+    assert movie.changing[1].get_text().startswith("$t$ = 0.00 ms")       # frame 0's title
+    for k in (0, 4):
+        movie.draw_frame(k)
+        fig.set_dpi(96)
+        full = FigureCanvasAgg(fig)
+        full.draw()
+        drawn = np.asarray(full.buffer_rgba())
+        blitted = np.asarray(Image.open(io.BytesIO(base64.b64decode(frames[k]))))
+        assert blitted.shape == drawn.shape
+        assert (blitted != drawn).any(axis=2).mean() < 1e-3
+    with pytest.raises(TypeError, match="Movie"):
+        plotting.to_html(object())
