@@ -80,19 +80,27 @@ def test_fe_and_born_differ_by_eps_squared(routes):
     assert d[1] / d[0] == pytest.approx(4.0, rel=0.1)
 
 
-def test_the_wave_pairs_born_differs_from_fe_by_its_truncation_then_by_eps_squared(routes):
-    """Born from two wave pairs misses the FE route by the truncation of the smooth field to
-    two pairs: a first-order part (the difference doubles with eps; measured 1.2e-2 of Delta
-    Z). With 12 pairs that part falls below the second-order one: the difference falls as
-    eps^2 (measured ratio 4.2) and is about Born-FE's (1.0e-3 against 1.2e-3 of Delta Z)."""
+def test_the_galerkin_wave_pairs_born_differs_from_fe_by_eps_squared(routes):
+    """Born from two Galerkin wave pairs (the default) misses the FE route by its second-order
+    part alone: the difference falls as eps^2 (measured ratio 4.05) and is the exact first
+    order's (1.15e-3 against 1.18e-3 of Delta Z): the reduced model's stapes impedance is
+    stationary, so the error of its first-order change is quadratic in the field's."""
     fe_route = {e: routes[e]["fe"].delta_z for e in (1e-3, 2e-3)}
-    twelve = emission.born_kernel(FE_READING, F, PAPER_MESH, pairs=12)
-    d2 = [abs(routes[e]["born waves"].delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
-    d12 = [abs(twelve.emission(rough(e)).delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
-    assert d2[1] / d2[0] == pytest.approx(2.0, rel=0.05)
-    assert d12[1] / d12[0] == pytest.approx(4.0, rel=0.1)
+    d = [abs(routes[e]["born waves"].delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
+    assert d[1] / d[0] == pytest.approx(4.0, rel=0.05)
     exact = abs(routes[1e-3]["born"].delta_z - fe_route[1e-3])
-    assert d12[0] < 1.25 * exact and d2[0] > 5 * exact
+    assert d[0] == pytest.approx(exact, rel=0.05)
+
+
+def test_the_transfer_wave_pairs_born_differs_from_fe_by_its_truncation():
+    """Carried across the faces by the left eigenvectors, two pairs lose what falls outside
+    them at every face: a first-order part of Delta Z (the difference doubles with eps;
+    measured 1.2e-2 of it) that the Galerkin projection of the same pairs does not have."""
+    kernel = emission.born_kernel(FE_READING, F, PAPER_MESH, method="transfer")
+    fe_route = {e: emission.fe_emission(rough(e), F, PAPER_MESH).delta_z for e in (1e-3, 2e-3)}
+    d = [abs(kernel.emission(rough(e)).delta_z - fe_route[e]) for e in (1e-3, 2e-3)]
+    assert d[1] / d[0] == pytest.approx(2.0, rel=0.05)
+    assert 5e-3 < d[0] / abs(fe_route[1e-3]) < 5e-2
 
 
 def test_the_wave_route_is_the_fe_route_once_the_load_holds_the_evanescent_waves(routes):
@@ -153,16 +161,16 @@ def test_the_slow_wave_alone_is_the_exact_first_order_in_a_uniform_guide():
 
 def test_the_slow_wave_alone_misses_what_the_wave_pairs_hold(routes):
     """In the tapered box the slow wave alone misses the FE by about a third in |Delta Z|
-    and a tenth of a cycle; its reflection by the taper (one pair, coupled along x) holds
+    and a tenth of a cycle; its reflection by the taper (one pair, carried along x) holds
     the phase, the next (evanescent) pair's near field at the bump the amplitude."""
     fe_route = routes[1e-3]["fe"].delta_z
     alone = routes[1e-3]["slow wave"].delta_z / fe_route
     assert abs(abs(alone) - 1) > 0.2 and abs(np.angle(alone)) / (2 * np.pi) > 0.05
     m = rough(1e-3)
-    one = emission.born_emission(m, F, PAPER_MESH, pairs=1).delta_z / fe_route
-    assert abs(np.angle(one)) / (2 * np.pi) < 0.02 < abs(abs(one) - 1)
-    two = routes[1e-3]["born waves"].delta_z / fe_route     # measured: 0.54 %, 0.0017 cycles
-    assert abs(abs(two) - 1) < 0.01 and abs(np.angle(two)) / (2 * np.pi) < 0.005
+    one = emission.born_emission(m, F, PAPER_MESH, pairs=1, method="transfer").delta_z
+    assert abs(np.angle(one / fe_route)) / (2 * np.pi) < 0.02 < abs(abs(one / fe_route) - 1)
+    two = routes[1e-3]["born waves"].delta_z / fe_route     # measured: 0.087 %, 1.2e-4 cycles
+    assert abs(abs(two) - 1) < 0.002 and abs(np.angle(two)) / (2 * np.pi) < 0.001
 
 
 def test_the_born_kernel_s_derivative_is_the_segments_finite_difference():
@@ -297,27 +305,65 @@ def test_the_figures_reject_bad_input(bad, error, name):
 
 @pytest.mark.parametrize("frequency", [1000.0, 4000.0])
 def test_the_wave_pairs_reproduce_the_fe_response(frequency):
-    """Two wave pairs coupled by the taper (no FE): the stapes impedance to 1e-4 and the BM
-    velocity to 2 % of its peak; one pair holds the taper's reflection r0 of the slow wave."""
+    """Two wave pairs (no FE), projected (Galerkin): the stapes impedance to 1e-5 and the BM
+    velocity to 2e-4 of its peak (measured 4e-6 and 5.4e-5); carried across the faces
+    (transfer): to 1e-4 and 2 % (the truncation accumulates along x). One pair carried
+    holds the taper's reflection r0 of the slow wave."""
     from cochlea.solvers.wave_field import wave_field
 
     res = fe.solve(FE_READING, frequency, PAPER_MESH)
     z_fe = emission.stapes_pressure(FE_READING, frequency, PAPER_MESH)
-    two = wave_field(FE_READING, frequency, PAPER_MESH)
-    assert abs(two.impedance / z_fe - 1) < 1e-4
-    assert np.abs(two.v_bm - res.v_bm).max() < 0.02 * np.abs(res.v_bm).max()
+    peak = np.abs(res.v_bm).max()
+    for method, z_tol, v_tol in (("galerkin", 1e-5, 2e-4), ("transfer", 1e-4, 0.02)):
+        two = wave_field(FE_READING, frequency, PAPER_MESH, method=method)
+        assert two.method == method
+        assert abs(two.impedance / z_fe - 1) < z_tol
+        assert np.abs(two.v_bm - res.v_bm).max() < v_tol * peak
     load = emission.stapes_load(FE_READING, frequency, PAPER_MESH)
-    one = wave_field(FE_READING, frequency, PAPER_MESH, pairs=1)
+    one = wave_field(FE_READING, frequency, PAPER_MESH, pairs=1, method="transfer")
     r0 = load.reflection(z_fe)
     assert abs(load.reflection(one.impedance) - r0) < 0.05 * abs(r0)
+
+
+def test_galerkin_pairs_spanning_the_face_are_the_fe():
+    """With twice as many shapes as the face has nodes the projection is no reduction: the
+    FE's response to round-off."""
+    from cochlea.solvers.wave_field import wave_field
+
+    res = fe.solve(FE_READING, 1000.0, SMALL)
+    field = wave_field(FE_READING, 1000.0, SMALL, pairs=SMALL.n_face // 2)
+    assert np.abs(field.v_bm - res.v_bm).max() < 1e-10 * np.abs(res.v_bm).max()
+    assert field.impedance == pytest.approx(emission.stapes_pressure(FE_READING, 1000.0, SMALL),
+                                            rel=1e-10)
+
+
+def test_the_wave_pairs_amplitudes_are_the_fe_state_read_in_the_waves():
+    """The FE's state ``[p; D~_LL p_L + D~_LR p_R]`` on each segment's left face, read in the
+    two kept waves (Eq. 36), against each model's amplitudes, relative to each amplitude's
+    largest: Galerkin to 1e-4 (measured 3e-6 to 4e-5), transfer to 5e-2 (4e-4 to 1.7e-2)."""
+    from cochlea.solvers.wave_field import wave_field
+
+    res = fe.solve(FE_READING, F, PAPER_MESH)
+    _, lr, ll = wfe.segment_blocks(res.segments)
+    p = res.pressure
+    q = np.einsum("nij,nj->ni", ll, p[:-1]) + np.einsum("nij,nj->ni", lr, p[1:])
+    for method, tol in (("galerkin", 1e-4), ("transfer", 5e-2)):
+        field = wave_field(res.segments, method=method)
+        a = wfe.analyse(res.segments, n_waves=2).amplitudes(p[:-1], q)
+        for mine, fe_read in zip((field.forward, field.backward), a, strict=True):
+            err = np.abs(mine - fe_read).max(axis=0) / np.abs(fe_read).max(axis=0)
+            assert err.max() < tol, (method, err)
 
 
 def test_the_wave_pairs_name_bad_input():
     from cochlea.solvers.wave_field import wave_field
 
-    for bad in (0, 2.5, PAPER_MESH.n_face + 1):
+    for bad in (0, 2.5, PAPER_MESH.n_face - 1, PAPER_MESH.n_face + 1):
         with pytest.raises((ValueError, TypeError), match="pairs"):
-            wave_field(FE_READING, 1000.0, SMALL, pairs=bad)
+            wave_field(FE_READING, 1000.0, PAPER_MESH if bad == PAPER_MESH.n_face - 1 else SMALL,
+                       pairs=bad)
+    with pytest.raises(ValueError, match="method"):
+        wave_field(FE_READING, 1000.0, SMALL, method="riccati")
 
 
 def test_routes_that_agree_in_phase_are_drawn_on_one_phase_curve():

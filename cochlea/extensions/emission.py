@@ -56,21 +56,25 @@ is the model's stimulus-frequency emission at the stapes (Pa s/m). Three routes:
    In the tapered box the smooth field at the roughness is not one forward slow wave: it
    has its own backward wave (the slow wave's reflection by the taper, which the stapes
    face sees as ``r0``) and, near the slow wave's peak, the near field of the next
-   (evanescent) wave pair. Both are in the response that the first wave pairs give,
-   coupled along ``x`` by the taper (:func:`cochlea.solvers.wave_field.wave_field`, the
-   default ``incident="waves"``, two pairs), and by reciprocity the first order of any
-   field ``u0`` per unit stapes velocity is (the stapes flux is the face's area weights
-   times ``i w rho U``)
+   (evanescent) wave pair. Both are in the response of the first wave pairs
+   (:func:`cochlea.solvers.wave_field.wave_field`, the default ``incident="waves"``, two
+   pairs, no FE), and by reciprocity the first order of any field ``u0`` per unit stapes
+   velocity is (the stapes flux is the face's area weights times ``i w rho U``)
 
        Delta P(0) = -u0^T delta K u0 / (i w rho U A).
 
    Scattering the smooth FE response itself (``incident="fe"``) is the exact first order.
+   The wave pairs' default reduced model is a Galerkin projection of the segments'
+   equations on the waves' shapes (``method="galerkin"``): its stapes impedance is
+   stationary, so this first order differs from the exact one by a part quadratic in the
+   reduced field's error. Carried across the faces by the left eigenvectors instead
+   (``method="transfer"``), the field's truncation enters the first order linearly.
 
 Route 1 and route 3 with ``incident="fe"`` agree to first order in ``eps`` (their
-difference is ``O(eps^2)``), with ``incident="waves"`` to the reduced model's accuracy;
-route 2 equals route 1 to round-off when the roughness leaves the base region smooth (a
-bump), and otherwise differs by the backward evanescent waves that roughness within the
-base region sends to the stapes face.
+difference is ``O(eps^2)``), and so does route 3 with the Galerkin wave pairs, to its
+quadratic part; route 2 equals route 1 to round-off when the roughness leaves the base
+region smooth (a bump), and otherwise differs by the backward evanescent waves that
+roughness within the base region sends to the stapes face.
 
 Examples
 --------
@@ -590,7 +594,8 @@ def _bending(seg: Segments, w: np.ndarray) -> np.ndarray:
 
 @limit_threads
 def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
-                incident: str = "waves", pairs: int = 2) -> BornKernel:
+                incident: str = "waves", pairs: int = 2,
+                method: str = "galerkin") -> BornKernel:
     """Route 3's kernel: first-order scattering of the smooth model's field at the stapes.
 
     Parameters
@@ -602,7 +607,7 @@ def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
     mesh : Mesh, optional
     incident : str
         What is scattered. ``"waves"`` (default): the smooth model's response from its first
-        ``pairs`` WFE wave pairs, coupled along ``x`` by the taper
+        ``pairs`` WFE wave pairs, the reduced model ``method``
         (:func:`cochlea.solvers.wave_field.wave_field`: one WFE, no FE), by reciprocity:
         ``Delta P(0) = -u^T delta K u / (i w rho U A)`` (the stapes flux is ``i w rho U``
         times the face's area weights, ``A`` its area). ``"slow wave"``: the WFE's forward
@@ -611,7 +616,11 @@ def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
         ``Delta Z = Z'(0) R``. ``"fe"``: the smooth FE response itself, the exact first
         order. ``r0`` is the smooth reflection of the field scattered (0 for the slow wave).
     pairs : int
-        The wave pairs of ``incident="waves"`` (1 to the face's nodes; unused otherwise).
+        The wave pairs of ``incident="waves"`` (1 to the face's nodes less 2; unused
+        otherwise).
+    method : str
+        The reduced model of the wave pairs, one of
+        :data:`cochlea.solvers.wave_field.METHODS` (unused unless ``incident="waves"``).
 
     Returns
     -------
@@ -632,7 +641,7 @@ def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
             z0 = complex(cross_section(smooth, mesh).face_area @ res.pressure[0] / area)
             w, v = res.w, res.v_bm
         else:
-            smooth_field = wave_field(seg, pairs=pairs)
+            smooth_field = wave_field(seg, pairs=pairs, method=method)
             z0, w, v = smooth_field.impedance, smooth_field.w, smooth_field.v_bm
         kernel = -_bending(seg, w) / (1j * seg.omega * smooth.rho * area)
         return BornKernel(x=seg.x, kernel=_seal(kernel), load=load,
@@ -648,12 +657,14 @@ def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
 
 @limit_threads
 def born_emission(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
-                  incident: str = "waves", pairs: int = 2) -> Emission:
+                  incident: str = "waves", pairs: int = 2,
+                  method: str = "galerkin") -> Emission:
     """Route 3: first-order scattering, ``R = sum r_n`` and ``Delta Z = Z'(r0) R``.
 
     ``density`` holds each segment's ``r_n``: where along x the reflection comes from.
-    ``incident`` and ``pairs`` as for :func:`born_kernel`. Parameters and returns as
+    ``incident``, ``pairs`` and ``method`` as for :func:`born_kernel`. Parameters and returns as
     :func:`fe_emission`.
     """
     mesh = _mesh(model, mesh)
-    return born_kernel(model, frequency, mesh, incident=incident, pairs=pairs).emission(model)
+    return born_kernel(model, frequency, mesh, incident=incident, pairs=pairs,
+                       method=method).emission(model)

@@ -1,12 +1,34 @@
 """The response to the stapes from a few WFE wave pairs alone: a reduced model, no FE.
 
 A guide whose sections change slowly along ``x`` is, segment by segment, a uniform guide:
-each segment ``n`` has its waves (Eqs. 26-33), and across the face between segments ``n``
-and ``n + 1`` the state ``[p; q]`` that segment ``n``'s waves leave is read in segment
-``n + 1``'s waves by the closed-form left eigenvectors (Eq. 36). Kept to the ``m`` least
-attenuated wave pairs (tracked along ``x``: the slow wave, then the evanescent waves that
-carry its near field), this gives each face a ``2m x 2m`` transfer of the amplitudes
-``(a+, a-)`` (on each segment's left face):
+each segment ``n`` has its waves (Eqs. 26-33). Kept to the ``m`` least attenuated wave pairs
+(tracked along ``x``: the slow wave, then the evanescent waves that carry its near field),
+they give two reduced models of the box, both from one WFE
+(:func:`cochlea.solvers.wfe.analyse` with ``n_waves=m``) and the segment matrices.
+
+**Galerkin** (``method="galerkin"``, the default). The pressure on each face is sought in
+the span of the ``m`` wave shapes ``phi`` of the two segments beside it (``2 m``
+directions, orthonormalised; forward and backward waves share their face pressures), and the
+joined segments' equations (the FE's, face by face) are projected on the same directions:
+
+    p(n) = V(n) c(n),   V(n)^T [D~_RR(n - 1) + D~_LL(n)] V(n) c(n)
+                        + V(n)^T D~_LR(n) V(n + 1) c(n + 1) + (its transpose) c(n - 1)
+                        = V(n)^T q_s [n = 0],
+
+a block-tridiagonal system of ``2m x 2m`` blocks, with ``p = 0`` on the helicotrema face.
+Two shapes of one wave on neighbouring segments span the wave and its change along ``x``,
+so the reduced model follows the taper without a transfer across faces. The transpose, not
+the conjugate, keeps the reduced system complex-symmetric, as the FE's is (a reciprocal
+guide); the stapes impedance ``q_s^T p(0)`` of such a projection is stationary: its error is
+quadratic in the field's, ``e^T K e``, and so is the error of its first-order change with
+the BM's stiffness (what :func:`cochlea.extensions.emission.born_kernel` computes). With
+``2 m`` at least the face's nodes it is the FE.
+
+**Transfer** (``method="transfer"``, the coupled-mode picture). Across the face between
+segments ``n`` and ``n + 1`` the state ``[p; q]`` that segment ``n``'s waves leave is read
+in segment ``n + 1``'s waves by the closed-form left eigenvectors (Eq. 36), which gives
+each face a ``2m x 2m`` transfer of the amplitudes ``(a+, a-)`` (on each segment's left
+face):
 
     a(n + 1) = M(n) a(n),   M = [[M++, M+-], [M-+, M--]],
 
@@ -18,18 +40,20 @@ helicotrema down (a Riccati recursion, stable in that direction):
     Rho(n) = (M--(n) - Rho(n + 1) M+-(n))^-1 (Rho(n + 1) M++(n) - M-+(n)),
 
 starting at the last segment from ``p = 0`` on the helicotrema face (``a-_j = -lambda_j^2
-a+_j``: forward and backward waves share their face pressures). On the stapes face the
-drive (a uniform stapes velocity, the flux ``q_s``) is met in all the first segment's waves,
-with the ``m`` tracked ones coming back through ``Rho(0)``:
+a+_j``). On the stapes face the drive (a uniform stapes velocity, the flux ``q_s``) is met
+in all the first segment's waves, with the ``m`` tracked ones coming back through
+``Rho(0)``:
 
     (Q+ + Q- Rho_0) a+ = q_s,    P(0) = w^T Phi (a+ + Rho_0 a+),
 
 ``w`` the face's area weights over its area; the forward amplitudes are then carried up,
-``a+(n + 1) = (M++(n) + M+-(n) Rho(n)) a+(n)``, and the plate displacements follow from the
-waves' face pressures (Eq. 24). It costs one WFE (:func:`cochlea.solvers.wfe.analyse` with
-``n_waves=m``). With ``m = 1`` it is the slow wave and its reflection by the taper; the near
-field of the next pair is what a scattering calculation near the slow wave's peak needs
-(:func:`cochlea.extensions.emission.born_kernel`).
+``a+(n + 1) = (M++(n) + M+-(n) Rho(n)) a+(n)``. What each face's reading leaves out of the
+``m`` waves is lost, face after face: the truncation accumulates along ``x``, and it is
+first order in the field (the package's tests measure both models against the FE).
+
+In both, the plate displacements follow from the face pressures (Eq. 24). With ``m = 1``
+the transfer is the slow wave and its reflection by the taper; the near field of the next
+pair is what a scattering calculation near the slow wave's peak needs.
 """
 
 from __future__ import annotations
@@ -45,9 +69,13 @@ from ..discretisation.section import cross_section
 from ..discretisation.segments import Segments, resolve, segment_stiffness, stapes_flux
 from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
+from .fe import block_tridiagonal_solve
 from .wfe import analyse
 
-__all__ = ["WaveField", "wave_field"]
+__all__ = ["METHODS", "WaveField", "wave_field"]
+
+#: The reduced models of :func:`wave_field` (module docstring).
+METHODS = ("galerkin", "transfer")
 
 _gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
 
@@ -62,7 +90,8 @@ class WaveField:
         Segment centres, m.
     forward, backward : ndarray (nx, m)
         The tracked waves' amplitudes on each segment's left face (for the unit-norm
-        ``phi`` of :class:`cochlea.solvers.wfe.Waves`), Pa s/m per unit stapes velocity.
+        ``phi`` of :class:`cochlea.solvers.wfe.Waves`), Pa s/m per unit stapes velocity:
+        the transfer's own, or the Galerkin field's state read in the waves (Eq. 36).
     w : ndarray (nx, n_plate)
         Plate displacements (Eq. 24), m and rad per unit stapes velocity (m/s).
     v_bm : ndarray (nx,)
@@ -71,6 +100,8 @@ class WaveField:
         The mean pressure over the stapes face per unit stapes velocity, Pa s/m.
     segments : Segments
         The segments the waves are of.
+    method : str
+        The reduced model, one of :data:`METHODS`.
     """
 
     x: np.ndarray
@@ -80,6 +111,7 @@ class WaveField:
     v_bm: np.ndarray
     impedance: complex
     segments: Segments
+    method: str = "galerkin"
 
     def __post_init__(self) -> None:
         _freeze(self, ("x", "forward", "backward", "w", "v_bm"))
@@ -102,41 +134,39 @@ def _transfers(waves):
     return ff, fb, bf, bb
 
 
-@limit_threads
-def wave_field(model: BoxModel | Segments, frequency: float | None = None,
-               mesh: Mesh | None = None, *, pairs: int = 2) -> WaveField:
-    """The response to a unit stapes velocity from ``pairs`` WFE wave pairs (module).
+def _galerkin(seg: Segments, waves, m: int):
+    """The Galerkin model's face pressures ``(nx + 1, n_face)`` and its wave amplitudes."""
+    mesh = seg.mesh
+    nf, nx, nb = mesh.n_face, mesh.nx, mesh.ny_bm + 1
+    nodes = mesh.bm_face_nodes
+    phi = waves.phi
+    beside = np.concatenate([phi[1:2], phi[:-1]])      # face 0: the first two segments'
+    # both segments' shapes, orthonormalised (all the face's directions if 2 m >= n_face)
+    v = np.linalg.qr(np.concatenate([phi, beside], axis=2))[0]
+    vb = v[:, nodes]                                   # (nx, n_bm, r) on the BM's nodes
+    vt, vbt = np.swapaxes(v, 1, 2), np.swapaxes(vb, 1, 2)
+    f = seg.fluid.astype(complex)
+    ll, rr, lr = f[:nf, :nf], f[nf:, nf:], f[:nf, nf:]
+    bm = seg.bm
+    diag = vt @ (ll @ v) + vbt @ bm[:, :nb, :nb] @ vb
+    diag[1:] += vt[1:] @ (rr @ v[1:]) + vbt[1:] @ bm[:-1, nb:, nb:] @ vb[1:]
+    upper = vt[:-1] @ (lr @ v[1:]) + vbt[:-1] @ bm[:-1, :nb, nb:] @ vb[1:]
+    rhs = np.zeros((nx, v.shape[2]), dtype=complex)
+    rhs[0] = vt[0] @ stapes_flux(seg.model, seg.frequency, mesh)
+    c = block_tridiagonal_solve(diag, upper, rhs)
+    p = np.concatenate([np.einsum("nkr,nr->nk", v, c), np.zeros((1, nf), dtype=complex)])
+    # the state [p; q] on each segment's left face, q = D~_LL p_L + D~_LR p_R, in the waves
+    q = p[:-1] @ ll.T + p[1:] @ lr.T
+    q[:, nodes] += (np.einsum("nij,nj->ni", bm[:, :nb, :nb], p[:-1, nodes])
+                    + np.einsum("nij,nj->ni", bm[:, :nb, nb:], p[1:, nodes]))
+    forward, backward = waves.amplitudes(p[:-1], q)
+    return p, forward, backward
 
-    Parameters
-    ----------
-    model : BoxModel or Segments
-        The model, or its segments (then without ``frequency`` and ``mesh``), as for
-        :func:`cochlea.solvers.fe.solve`.
-    frequency : float
-        Hz.
-    mesh : Mesh, optional
-        The paper's ``Mesh()`` by default.
-    pairs : int
-        How many wave pairs are kept (the least attenuated, tracked), 1 to ``n_face``.
 
-    Returns
-    -------
-    WaveField
-
-    Examples
-    --------
-    >>> from cochlea import BoxModel, Mesh, fe
-    >>> from cochlea.solvers.wave_field import wave_field
-    >>> model, mesh = BoxModel(bm_mass=0.2), Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
-    >>> field = wave_field(model, 1000.0, mesh)
-    >>> res = fe.solve(model, 1000.0, mesh)
-    >>> bool(abs(field.v_bm - res.v_bm).max() < 0.01 * abs(res.v_bm).max())
-    True
-    """
-    seg = resolve(model, frequency, mesh, "wave_field")
+def _transfer(seg: Segments, waves, m: int):
+    """The transfer model's face pressures on the stapes face ``(n_face,)``, its wave
+    amplitudes ``(nx, m)`` each, and the plate displacements ``(nx, n_plate)``."""
     model, frequency, mesh = seg.model, seg.frequency, seg.mesh
-    m = check_integer("pairs", pairs, 1, mesh.n_face)
-    waves = analyse(seg, n_waves=m)
     ff, fb, bf, bb = _transfers(waves)
     nx, lam = mesh.nx, waves.lam
     rho = np.empty((nx, m, m), dtype=complex)
@@ -158,8 +188,6 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
     back = np.zeros((mesh.n_face, mesh.n_face), dtype=complex)
     back[np.ix_(which, which)] = rho[0] * scale[None, :] / scale[:, None]
     a0 = np.linalg.solve(qf0 + qb0 @ back, stapes_flux(model, frequency, mesh))
-    area = cross_section(model, mesh).face_area
-    impedance = complex(area @ (phi0 @ (a0 + back @ a0)) / area.sum())
     forward = np.empty((nx, m), dtype=complex)
     forward[0] = scale * a0[which]
     for n in range(nx - 1):
@@ -169,6 +197,61 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
     lam_ = lam[:, None, :]
     w = (seg.bm_displacement(phi * forward[:, None, :], lam_ * phi * forward[:, None, :])
          + seg.bm_displacement(phi * backward[:, None, :], phi * backward[:, None, :] / lam_))
-    w = w.sum(axis=2)
+    return phi0 @ (a0 + back @ a0), forward, backward, w.sum(axis=2)
+
+
+@limit_threads
+def wave_field(model: BoxModel | Segments, frequency: float | None = None,
+               mesh: Mesh | None = None, *, pairs: int = 2,
+               method: str = "galerkin") -> WaveField:
+    """The response to a unit stapes velocity from ``pairs`` WFE wave pairs (module).
+
+    Parameters
+    ----------
+    model : BoxModel or Segments
+        The model, or its segments (then without ``frequency`` and ``mesh``), as for
+        :func:`cochlea.solvers.fe.solve`.
+    frequency : float
+        Hz.
+    mesh : Mesh, optional
+        The paper's ``Mesh()`` by default.
+    pairs : int
+        How many wave pairs are kept (the least attenuated, tracked), 1 to ``n_face - 2``.
+    method : str
+        The reduced model, :data:`METHODS`: ``"galerkin"`` (default), each face's pressure
+        in the kept waves' shapes of the segments beside it and the segments' equations
+        projected on them; ``"transfer"``, the kept waves' amplitudes carried across the
+        faces by the left eigenvectors (module docstring).
+
+    Returns
+    -------
+    WaveField
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh, fe
+    >>> from cochlea.solvers.wave_field import wave_field
+    >>> model, mesh = BoxModel(bm_mass=0.2), Mesh(nx=256, ny_bm=1, ny_rest=1, nz=1)
+    >>> res = fe.solve(model, 1000.0, mesh)
+    >>> peak = abs(res.v_bm).max()
+    >>> for method in ("galerkin", "transfer"):     # the BM velocity's error, of its peak
+    ...     field = wave_field(model, 1000.0, mesh, method=method)
+    ...     print(method, f"{abs(field.v_bm - res.v_bm).max() / peak:.0e}")
+    galerkin 5e-06
+    transfer 4e-03
+    """
+    seg = resolve(model, frequency, mesh, "wave_field")
+    model, mesh = seg.model, seg.mesh
+    m = check_integer("pairs", pairs, 1, mesh.n_face - 2)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    waves = analyse(seg, n_waves=m)
+    area = cross_section(model, mesh).face_area
+    if method == "galerkin":
+        p, forward, backward = _galerkin(seg, waves, m)
+        p0, w = p[0], seg.bm_displacement(p[:-1], p[1:])
+    else:
+        p0, forward, backward, w = _transfer(seg, waves, m)
     return WaveField(x=seg.x, forward=_seal(forward), backward=_seal(backward), w=_seal(w),
-                     v_bm=_seal(seg.modal_velocity(w)), impedance=impedance, segments=seg)
+                     v_bm=_seal(seg.modal_velocity(w)), impedance=complex(area @ p0 / area.sum()),
+                     segments=seg, method=method)
