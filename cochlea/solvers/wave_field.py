@@ -9,11 +9,11 @@ they give two reduced models of the box, both from one WFE
 **Galerkin** (``method="galerkin"``, the default). The pressure on each face is sought in
 the span of the ``m`` wave shapes ``phi`` of the two segments beside it (``2 m``
 directions, orthonormalised; forward and backward waves share their face pressures), and the
-joined segments' equations (the FE's, face by face) are projected on the same directions:
+joined segments' equations (the FE's, face by face) are projected on the same directions::
 
-    p(n) = V(n) c(n),   V(n)^T [D~_RR(n - 1) + D~_LL(n)] V(n) c(n)
-                        + V(n)^T D~_LR(n) V(n + 1) c(n + 1) + (its transpose) c(n - 1)
-                        = V(n)^T q_s [n = 0],
+    p(n) = V(n) c(n),
+    V(n)^T [D~_RR(n-1) + D~_LL(n)] V(n) c(n) + V(n)^T D~_LR(n) V(n+1) c(n+1)
+        + [V(n-1)^T D~_LR(n-1) V(n)]^T c(n-1) = V(n)^T q_s [n = 0],
 
 a block-tridiagonal system of ``2m x 2m`` blocks, with ``p = 0`` on the helicotrema face.
 Two shapes of one wave on neighbouring segments span the wave and its change along ``x``,

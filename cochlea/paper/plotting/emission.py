@@ -54,11 +54,11 @@ def wave_pairs_response(x, reference, responses, labels, *, reference_label="ful
     top.set_ylabel("BM velocity (dB re max)")
     top.set_ylim(-60, 5)
     bottom.set_ylabel("|difference| / max")
-    bottom.set_ylim(1e-6, 1)
+    bottom.set_ylim(1e-7, 1)
     bottom.set_xlabel("position from the stapes (mm)")
-    for ax in (top, bottom):
+    for ax, where in ((top, "lower left"), (bottom, "upper right")):
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8, loc="lower left")
+        ax.legend(fontsize=8, loc=where)
     return fig
 
 
