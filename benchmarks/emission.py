@@ -8,7 +8,7 @@ Three targets:
    random roughness along the whole BM (nothing shared).
 2. First-order scattering (Born) over 64 frequencies against the FE route over the same 64:
    Born at most the FE route. Timed for Born's three incident fields: the first two wave
-   pairs' field (the default; one WFE per frequency), the WFE's slow wave alone (one WFE)
+   pairs' field (the default, projected; one WFE per frequency), the WFE's slow wave alone (one WFE)
    and the smooth FE field (one FE solve per frequency).
 3. 32 seeds x 64 frequencies on 2 worker processes (``emission_spectrum.born_ensemble``, one
    kernel per frequency shared by the seeds), start-up of the pool included: at most 3 min.
