@@ -19,6 +19,7 @@ import math
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 from .base.version import __version__
@@ -661,7 +662,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     subparser = args.parser
     try:
-        return args.run(args, subparser)
+        with warnings.catch_warnings():
+            # Ctrl-C during a store's write abandons zarr's write coroutine (that row stays
+            # undone: each row is written whole, its done flag after it); the coroutine's
+            # "never awaited" warning would follow the interruption's one-line message
+            warnings.filterwarnings("ignore", r"coroutine .* was never awaited", RuntimeWarning)
+            return args.run(args, subparser)
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130

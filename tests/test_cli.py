@@ -436,3 +436,23 @@ def test_sweep_ctrl_c_stops_the_workers_and_the_store_resumes(tmp_path, capsys):
     np.testing.assert_allclose(ds.v_bm.values[every], ref.v_bm.values, rtol=1e-12, atol=0)
     assert _main_error(capsys, _sweep_args(out, "--store", str(store), n="65"),
                        "holds a sweep with a different frequency grid") == 2
+
+
+def test_an_abandoned_write_coroutine_leaves_no_warning_after_the_message(monkeypatch, capfd):
+    """Ctrl-C inside a store's write abandons zarr's coroutine; its RuntimeWarning, emitted
+    when the interrupted frames are freed, would be the last line instead of the message."""
+    from cochlea import cli
+
+    def interrupted(args, parser):
+        async def write():                               # stands for zarr's write
+            pass
+
+        pending = write()                                # created, never awaited
+        del pending
+        print("interrupted", file=sys.stderr)
+        return 130
+
+    monkeypatch.setattr(cli, "_run_sweep", interrupted)
+    assert cli.main(["sweep", "out.nc", "--from", "300", "--to", "8000", "--n", "2"]) == 130
+    err = capfd.readouterr().err
+    assert err.strip().splitlines()[-1] == "interrupted" and "RuntimeWarning" not in err
