@@ -305,8 +305,8 @@ def test_the_figures_reject_bad_input(bad, error, name):
 
 @pytest.mark.parametrize("frequency", [1000.0, 4000.0])
 def test_the_wave_pairs_reproduce_the_fe_response(frequency):
-    """Two wave pairs (no FE), projected (Galerkin): the stapes impedance to 1e-5 and the BM
-    velocity to 2e-4 of its peak (measured 4e-6 and 5.4e-5); carried across the faces
+    """Two wave pairs (no FE), projected (Galerkin): the stapes impedance to 1e-6 and the BM
+    velocity to 2e-4 of its peak (measured 1.3e-7 and 5.4e-5); carried across the faces
     (transfer): to 1e-4 and 2 % (the truncation accumulates along x). One pair carried
     holds the taper's reflection r0 of the slow wave."""
     from cochlea.solvers.wave_field import wave_field
@@ -314,7 +314,7 @@ def test_the_wave_pairs_reproduce_the_fe_response(frequency):
     res = fe.solve(FE_READING, frequency, PAPER_MESH)
     z_fe = emission.stapes_pressure(FE_READING, frequency, PAPER_MESH)
     peak = np.abs(res.v_bm).max()
-    for method, z_tol, v_tol in (("galerkin", 1e-5, 2e-4), ("transfer", 1e-4, 0.02)):
+    for method, z_tol, v_tol in (("galerkin", 1e-6, 2e-4), ("transfer", 1e-4, 0.02)):
         two = wave_field(FE_READING, frequency, PAPER_MESH, method=method)
         assert two.method == method
         assert abs(two.impedance / z_fe - 1) < z_tol
@@ -326,15 +326,32 @@ def test_the_wave_pairs_reproduce_the_fe_response(frequency):
 
 
 def test_galerkin_pairs_spanning_the_face_are_the_fe():
-    """With twice as many shapes as the face has nodes the projection is no reduction: the
-    FE's response to round-off."""
+    """With as many shapes as the face has nodes the projection is no reduction: the FE's
+    response to round-off."""
     from cochlea.solvers.wave_field import wave_field
 
     res = fe.solve(FE_READING, 1000.0, SMALL)
-    field = wave_field(FE_READING, 1000.0, SMALL, pairs=SMALL.n_face // 2)
+    field = wave_field(FE_READING, 1000.0, SMALL, pairs=(SMALL.n_face - 1) // 2 + 1)
     assert np.abs(field.v_bm - res.v_bm).max() < 1e-10 * np.abs(res.v_bm).max()
     assert field.impedance == pytest.approx(emission.stapes_pressure(FE_READING, 1000.0, SMALL),
                                             rel=1e-10)
+
+
+@pytest.mark.parametrize("pairs", [1, 2])
+def test_galerkin_pairs_are_exact_in_a_uniform_guide(pairs):
+    """In a uniform guide the field is the stapes' launched waves, each face's in the kept
+    shapes and the launched near field: the projection is the FE's response to round-off
+    (measured 6e-12 and 2e-12 of the peak velocity), however few pairs are kept. Without the
+    near field it missed by 5 % and 2 % (the stapes' evanescent waves)."""
+    from cochlea.solvers.wave_field import wave_field
+
+    uniform = FE_READING.replace(length_scale=1e6, omega_base=2 * np.pi * 1300,
+                                 stiffness_mass=None, damping_ratio=0.3)
+    res = fe.solve(uniform, 1000.0, PAPER_MESH)
+    field = wave_field(uniform, 1000.0, PAPER_MESH, pairs=pairs)
+    assert np.abs(field.v_bm - res.v_bm).max() < 1e-9 * np.abs(res.v_bm).max()
+    z = emission.stapes_pressure(uniform, 1000.0, PAPER_MESH)
+    assert abs(field.impedance / z - 1) < 1e-10
 
 
 def test_the_wave_pairs_amplitudes_are_the_fe_state_read_in_the_waves():

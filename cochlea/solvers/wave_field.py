@@ -7,22 +7,25 @@ they give two reduced models of the box, both from one WFE
 (:func:`cochlea.solvers.wfe.analyse` with ``n_waves=m``) and the segment matrices.
 
 **Galerkin** (``method="galerkin"``, the default). The pressure on each face is sought in
-the span of the ``m`` wave shapes ``phi`` of the two segments beside it (``2 m``
-directions, orthonormalised; forward and backward waves share their face pressures), and the
+the span of the ``m`` wave shapes ``phi`` of the two segments beside it (forward and
+backward waves share their face pressures) and of one more shape, the near field that the
+stapes drive launches in the first segment's other waves, carried as a uniform guide
+carries them (``sum_d a_d lambda_d^n phi_d``): ``2 m + 1`` directions, orthonormalised. The
 joined segments' equations (the FE's, face by face) are projected on the same directions::
 
     p(n) = V(n) c(n),
     V(n)^T [D~_RR(n-1) + D~_LL(n)] V(n) c(n) + V(n)^T D~_LR(n) V(n+1) c(n+1)
         + [V(n-1)^T D~_LR(n-1) V(n)]^T c(n-1) = V(n)^T q_s [n = 0],
 
-a block-tridiagonal system of ``2m x 2m`` blocks, with ``p = 0`` on the helicotrema face.
-Two shapes of one wave on neighbouring segments span the wave and its change along ``x``,
-so the reduced model follows the taper without a transfer across faces. The transpose, not
+a block-tridiagonal system of ``(2m + 1) x (2m + 1)`` blocks, with ``p = 0`` on the
+helicotrema face. Two shapes of one wave on neighbouring segments span the wave and its
+change along ``x``, so the reduced model follows the taper without a transfer across faces;
+the launched near field makes it exact in a uniform guide. The transpose, not
 the conjugate, keeps the reduced system complex-symmetric, as the FE's is (a reciprocal
 guide); the stapes impedance ``q_s^T p(0)`` of such a projection is stationary: its error is
 quadratic in the field's, ``e^T K e``, and so is the error of its first-order change with
 the BM's stiffness (what :func:`cochlea.extensions.emission.born_kernel` computes). With
-``2 m`` at least the face's nodes it is the FE.
+``2 m + 1`` at least the face's nodes it is the FE.
 
 **Transfer** (``method="transfer"``, the coupled-mode picture). Across the face between
 segments ``n`` and ``n + 1`` the state ``[p; q]`` that segment ``n``'s waves leave is read
@@ -134,6 +137,37 @@ def _transfers(waves):
     return ff, fb, bf, bb
 
 
+def _first_waves(seg: Segments):
+    """All the waves of the first segment (the dense WFE of the stapes' end)."""
+    model, mesh = seg.model, seg.mesh
+    return analyse(segment_stiffness(model, seg.frequency, mesh,
+                                     centres=mesh.x_centres(model)[:1]), method="dense")
+
+
+def _kept(base, waves, m: int) -> np.ndarray:
+    """Which of the first segment's waves (``base``) are the ``m`` tracked ones, by lambda."""
+    which = np.array([np.argmin(np.abs(base.lam[0] - waves.lam[0, j])) for j in range(m)])
+    scale = np.einsum("kj,kj->j", waves.phi[0].conj(), base.phi[0][:, which])
+    if len(set(which)) < m or np.any(np.abs(np.abs(scale) - 1) > 1e-6):
+        raise RuntimeError(f"the {m} tracked waves of the first segment are not {m} distinct "
+                           "waves of its full set (a degenerate pair?): ask for fewer pairs")
+    return which
+
+
+def _launched(seg: Segments, waves, m: int) -> np.ndarray:
+    """``(nx, n_face)``: on each face the near field that the stapes drive launches in the
+    first segment's other forward waves, carried as a uniform guide carries them
+    (``sum_d a_d lambda_d^n phi_d``), each face's scaled to its largest term."""
+    base = _first_waves(seg)
+    others = np.setdiff1d(np.arange(seg.mesh.n_face), _kept(base, waves, m))
+    a = np.linalg.solve(base.q_forward[0], stapes_flux(seg.model, seg.frequency, seg.mesh))
+    lam, phi = base.lam[0, others], base.phi[0][:, others]
+    with np.errstate(divide="ignore"):                 # a wave the drive does not launch
+        logs = np.arange(seg.mesh.nx)[:, None] * np.log(lam) + np.log(a[others].astype(complex))
+    logs -= logs.real.max(axis=1, keepdims=True)
+    return np.exp(logs) @ phi.T
+
+
 def _galerkin(seg: Segments, waves, m: int):
     """The Galerkin model's face pressures ``(nx + 1, n_face)`` and its wave amplitudes."""
     mesh = seg.mesh
@@ -141,8 +175,10 @@ def _galerkin(seg: Segments, waves, m: int):
     nodes = mesh.bm_face_nodes
     phi = waves.phi
     beside = np.concatenate([phi[1:2], phi[:-1]])      # face 0: the first two segments'
-    # both segments' shapes, orthonormalised (all the face's directions if 2 m >= n_face)
-    v = np.linalg.qr(np.concatenate([phi, beside], axis=2))[0]
+    # both segments' shapes and the stapes' near field, orthonormalised (all the face's
+    # directions if 2 m + 1 >= n_face)
+    v = np.linalg.qr(np.concatenate([phi, beside, _launched(seg, waves, m)[:, :, None]],
+                                    axis=2))[0]
     vb = v[:, nodes]                                   # (nx, n_bm, r) on the BM's nodes
     vt, vbt = np.swapaxes(v, 1, 2), np.swapaxes(vb, 1, 2)
     f = seg.fluid.astype(complex)
@@ -177,14 +213,10 @@ def _transfer(seg: Segments, waves, m: int):
         if info:
             raise np.linalg.LinAlgError(f"the Riccati recursion is singular at segment {n}")
     # the stapes face, in all the first segment's waves (the tracked ones matched by lambda)
-    base = analyse(segment_stiffness(model, frequency, mesh,
-                                     centres=mesh.x_centres(model)[:1]), method="dense")
+    base = _first_waves(seg)
     phi0, qf0, qb0 = base.phi[0], base.q_forward[0], base.q_backward[0]
-    which = np.array([np.argmin(np.abs(base.lam[0] - lam[0, j])) for j in range(m)])
+    which = _kept(base, waves, m)
     scale = np.einsum("kj,kj->j", waves.phi[0].conj(), phi0[:, which])  # tracked = scale * base
-    if len(set(which)) < m or np.any(np.abs(np.abs(scale) - 1) > 1e-6):
-        raise RuntimeError(f"the {m} tracked waves of the first segment are not {m} distinct "
-                           "waves of its full set (a degenerate pair?): ask for fewer pairs")
     back = np.zeros((mesh.n_face, mesh.n_face), dtype=complex)
     back[np.ix_(which, which)] = rho[0] * scale[None, :] / scale[:, None]
     a0 = np.linalg.solve(qf0 + qb0 @ back, stapes_flux(model, frequency, mesh))
@@ -219,9 +251,9 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
         How many wave pairs are kept (the least attenuated, tracked), 1 to ``n_face - 2``.
     method : str
         The reduced model, :data:`METHODS`: ``"galerkin"`` (default), each face's pressure
-        in the kept waves' shapes of the segments beside it and the segments' equations
-        projected on them; ``"transfer"``, the kept waves' amplitudes carried across the
-        faces by the left eigenvectors (module docstring).
+        in the kept waves' shapes of the segments beside it and the stapes' near field, and
+        the segments' equations projected on them; ``"transfer"``, the kept waves'
+        amplitudes carried across the faces by the left eigenvectors (module docstring).
 
     Returns
     -------
@@ -237,7 +269,7 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
     >>> for method in ("galerkin", "transfer"):     # the BM velocity's error, of its peak
     ...     field = wave_field(model, 1000.0, mesh, method=method)
     ...     print(method, f"{abs(field.v_bm - res.v_bm).max() / peak:.0e}")
-    galerkin 5e-06
+    galerkin 7e-08
     transfer 4e-03
     """
     seg = resolve(model, frequency, mesh, "wave_field")
