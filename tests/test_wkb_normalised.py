@@ -111,9 +111,28 @@ def test_a_wave_at_its_round_off_floor_counts_as_converged():
     h = norm.history[:, 44]
     h = h[np.isfinite(h)]
     assert norm.converged[44] and not norm.converged[0]
-    assert tol < h[-1] < decomposition.ROUND_OFF_FLOOR * tol and h[-1] >= 0.5 * h[-2]
+    assert tol < h[-1] < decomposition.ROUND_OFF_FLOOR * tol
+    assert h[-1] >= decomposition.FLOOR_RATIO * h[-2]
     assert h[-1] == pytest.approx(h[-2], rel=1e-6)      # the same change again: round-off
     assert np.all(h[1:-1] < 0.5 * h[:-2])  # it fell steadily until the floor
+
+
+def test_a_wave_that_contracts_by_two_a_step_is_not_at_its_floor():
+    """Table 1 read literally, its waves by continuation, to tol = 1e-12: wave 1's iteration
+    contracts by about 2 a step (measured 0.49 to 0.50) through the round-off floor's band;
+    it is followed until its change is below tol, not stopped above it as a floor."""
+    from cochlea import Study
+
+    study = Study()
+    waves = wfe.analyse(study.model("fe"), study.frequency, study.mesh)
+    tol = 1e-12
+    norm = decomposition.wkb_normalise(waves, iterate=True, tol=tol)
+    h = norm.history[:, 1]
+    h = h[np.isfinite(h)]
+    assert norm.converged[1] and h[-1] < tol
+    steps = h[1:] / h[:-1]
+    band = h[1:] < decomposition.ROUND_OFF_FLOOR * tol
+    assert np.all((steps[band] > 0.4) & (steps[band] < 0.6))   # by 2, in the floor's band
 
 
 # ---- the iteration's gain: derived (wkb.iteration_gains) and checked ------------------------

@@ -30,7 +30,7 @@ from .fe import FEResult
 from .wfe import Waves, analyse
 
 __all__ = ["Decomposition", "decompose", "WKBNormalisation", "wkb_normalise", "decompose_wkb",
-           "ROUND_OFF_FLOOR", "iteration_jacobian"]
+           "FLOOR_RATIO", "ROUND_OFF_FLOOR", "iteration_jacobian"]
 
 
 @dataclass(frozen=True)
@@ -244,6 +244,9 @@ def _normalised_step(waves: Waves, mu: np.ndarray, k: np.ndarray):
 #: A change below this many times ``tol`` that has stopped falling is round-off, and
 #: :func:`wkb_normalise` counts the wave as converged there.
 ROUND_OFF_FLOOR = 100.0
+#: :func:`wkb_normalise`: a change at least this fraction of the previous one no longer falls
+#: (an iteration that contracts by a factor of 2 a step is still converging: not a floor).
+FLOOR_RATIO = 0.9
 
 
 @limit_threads
@@ -263,10 +266,11 @@ def wkb_normalise(waves: Waves, *, iterate: bool = False, tol: float = 1e-12,
     the wavenumbers that set ``r`` are replaced by the normalised ones until the largest
     relative change of a wave is below ``tol`` (the paper's iterative procedure), or until
     it has reached its round-off floor: a change below ``ROUND_OFF_FLOOR * tol`` that no
-    longer falls (it is at least half the previous one; a contracting iteration falls
-    steadily, by the factor it contracts with, until round-off stops it). A wave whose
-    iteration does neither in ``max_iter`` steps, or grows (a change above 1), is flagged in
-    ``converged`` and keeps its one-step values. Hitting ``max_iter`` with a wave still
+    longer falls (it is at least :data:`FLOOR_RATIO` of the previous one; a contracting
+    iteration falls steadily, by the factor it contracts with, until round-off stops it,
+    so one that contracts more slowly than that near its floor would be taken as at it). A
+    wave whose iteration does neither in ``max_iter`` steps, or grows (a change above 1), is
+    flagged in ``converged`` and keeps its one-step values. Hitting ``max_iter`` with a wave still
     changing warns (``RuntimeWarning``, naming the waves).
 
     Parameters
@@ -305,7 +309,7 @@ def wkb_normalise(waves: Waves, *, iterate: bool = False, tol: float = 1e-12,
     for _ in range(max_iter if iterate else 0):
         r_new, lam_new, k_new = _normalised_step(waves, mu, k)
         change = np.max(np.abs(k_new - k) / np.abs(k), axis=0)
-        floor = (change < ROUND_OFF_FLOOR * tol) & (change >= 0.5 * previous)
+        floor = (change < ROUND_OFF_FLOOR * tol) & (change >= FLOOR_RATIO * previous)
         previous = change
         history.append(np.where(active, change, np.nan))
         grow = active & ~(change <= 1.0)
