@@ -156,6 +156,21 @@ def test_slice_calibrated_on_its_compliance_under_a_uniform_pressure():
                                rtol=1e-12)
 
 
+def test_the_radial_volume_excess_converges_to_the_continuum_s():
+    """The radial beam's higher modes add pi^6/960 - 1 = 1.447e-3 to the first mode's volume
+    under a uniform pressure in the continuum (sum of n^-6 over odd n >= 3); the ACM beam's
+    excess reaches it at fourth order in the element width (measured 1.349e-3, 1.440e-3,
+    1.4466e-3 on 4, 8 and 16 elements: 14.5 times closer at each doubling)."""
+    model = BoxModel()
+    continuum = math.pi ** 6 / 960 - 1
+    assert continuum == pytest.approx(sum(n ** -6.0 for n in range(3, 2001, 2)), rel=1e-12)
+    gaps = [continuum - segments.radial_volume_excess(
+        segments.plate_modes(model, Mesh(nx=512, ny_bm=n))[0]) for n in (4, 8, 16)]
+    assert gaps[0] > gaps[1] > gaps[2] > 0
+    orders = np.log2(np.array(gaps[:-1]) / np.array(gaps[1:]))
+    assert np.all((orders > 3.5) & (orders < 4.5))
+
+
 @pytest.mark.parametrize("nx", [64, 512])
 def test_slice_radial_mode_shape_is_sine(nx):
     model, mesh = BoxModel(bm_mass=0.2), Mesh(nx=nx)

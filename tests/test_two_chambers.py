@@ -133,22 +133,24 @@ def test_fast_wave_does_not_move_the_bm_whatever_the_heights(height_st):
 @pytest.mark.parametrize("frequency", [300.0, 1000.0])
 def test_slow_wave_against_the_long_wave_two_duct_model(frequency):
     """Unequal chambers (H_ST = H_SV / 2): the WFE slow wave against the quadratic's slow
-    root where the wave is long (|k| H_SV < 0.3). They differ by about 7e-4 on 512 and on
-    1024 segments alike (measured: also with 8 plate elements across the BM, and with the
-    bound |k| H_SV < 0.15): not the grid's along x. (With the slice calibrated on its radial
-    eigenvalue instead of its compliance, segments.radial_stiffness, the ACM plate's
-    non-conformity had made it 1.1e-2 at nx = 256, 1.5e-3 at 512 and 7e-4 at 1024.)"""
+    root where the wave is long (|k| H_SV < 0.15). The quadratic moves the BM in its first
+    radial mode alone; the FE's plate has all its radial modes, which under a uniform
+    pressure displace more volume by segments.radial_volume_excess (1.35e-3 on 4 elements
+    across the BM), and k^2 goes with that compliance where stiffness rules: the WFE's k is
+    above the root by half of it (measured 6.8e-4 on 512 segments and 6.6e-4 on 1024), and
+    the rest is below 3e-5 (measured 8e-6 and 2.3e-5; 1.2e-4 up to |k| H_SV = 0.3, the long
+    waves' own approximation)."""
     tc = chambers.TwoChamberModel(PAPER, height_st=0.5e-3)
-    errors = []
     for mesh in (LONG, Mesh(nx=1024, ny_bm=4, ny_rest=1, nz=1)):
+        excess = segments.radial_volume_excess(segments.plate_modes(PAPER, mesh)[0])
         waves = chambers.analyse(tc, frequency, mesh)
         _, k_slow = chambers.long_wave_wavenumbers(tc, frequency, waves.x, mesh=mesh)
-        long = np.abs(k_slow) * tc.height_sv < 0.3
-        assert long.sum() > 50
-        errors.append(float(np.max(np.abs(waves.k[long, 0] - k_slow[long])
-                                   / np.abs(k_slow[long]))))
-    assert errors[0] < 1e-3
-    assert errors[1] == pytest.approx(errors[0], rel=0.1)      # refining x leaves it
+        long = np.abs(k_slow) * tc.height_sv < 0.15
+        assert long.sum() > 40
+        above = waves.k[long, 0] / k_slow[long] - 1
+        assert np.abs(above).max() == pytest.approx(excess / 2, rel=0.05)
+        rest = waves.k[long, 0] / (k_slow[long] * np.sqrt(1 + excess)) - 1
+        assert np.abs(rest).max() < 3e-5
 
 
 def test_slow_wave_pressures_on_the_two_sides():

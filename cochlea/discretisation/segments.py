@@ -55,7 +55,8 @@ from .elements import BMSlice, bm_slice, linear_1d
 from .section import CrossSection, _model_mesh, cross_section
 
 __all__ = ["Segments", "segment_stiffness", "plate_modes",
-           "PlateWarning", "radial_eigenvalue", "radial_stiffness", "with_plate",
+           "PlateWarning", "radial_eigenvalue", "radial_stiffness", "radial_volume_excess",
+           "with_plate",
            "stapes_flux"]
 
 
@@ -214,6 +215,34 @@ def radial_stiffness(sl) -> float:
     full = sl.modal @ np.linalg.solve(sl.stiffness, load)
     uniform = sl.modal @ u @ np.linalg.solve(u.T @ sl.stiffness @ u, u.T @ load)
     return radial_eigenvalue(sl) * float(uniform / full)
+
+
+def radial_volume_excess(sl) -> float:
+    """How much more volume a uniform pressure displaces in a slice's radial beam than in its
+    first radial mode alone, relative (dimensionless).
+
+    ``V / V_1 - 1``, with ``V = f^T K_u^-1 f`` the volume that the slice's x-uniform motions
+    displace under a uniform unit pressure (``f`` its consistent load, which is also the
+    volume functional) and ``V_1 = (f^T phi_1)^2 / kappa_1`` its first radial mode's share.
+    In the continuum the modes ``sin(n pi y / B)`` (odd ``n``) share it as ``n^-6``, so the
+    excess is ``pi^6 / 960 - 1 = 1.45e-3``. A one-mode model of the partition, as Eq. (6)'s
+    effective height and :func:`cochlea.extensions.chambers.analytic.long_wave_wavenumbers`
+    are, leaves it out: where the BM's stiffness rules, ``k^2`` goes with its volume
+    compliance, and the FE's long slow wave is above such a model's by half the excess.
+
+    Examples
+    --------
+    >>> from cochlea import BoxModel, Mesh
+    >>> sl = plate_modes(BoxModel(), Mesh(nx=512, ny_bm=16))[0]
+    >>> round(radial_volume_excess(sl) / (np.pi ** 6 / 960 - 1), 3)    # the continuum's
+    1.0
+    """
+    check_instance("sl", sl, BMSlice, "a cochlea.elements.BMSlice")
+    u = sl.uniform
+    k, load = u.T @ sl.stiffness @ u, u.T @ sl.coupling.sum(axis=1)
+    kappa, phi = scipy.linalg.eigh(k, u.T @ sl.mass @ u)
+    volume = load @ np.linalg.solve(k, load)
+    return float(volume * kappa[0] / (load @ phi[:, 0]) ** 2 - 1)
 
 
 @dataclass(frozen=True)

@@ -127,6 +127,11 @@ def long_wave_wavenumbers(model: TwoChamberModel, frequency: float, x, *,
     added mass of the two chambers' grid cross-sections
     (:func:`cochlea.solvers.added_mass.added_mass`, one chamber each).
 
+    The partition moves in its first radial mode alone. A plate's higher radial modes add
+    :func:`cochlea.discretisation.segments.radial_volume_excess` to its volume compliance
+    (``pi^6 / 960 - 1 = 1.45e-3`` in the continuum), so where the BM's stiffness rules the
+    FE's long slow wave is above this root by half of that.
+
     Parameters
     ----------
     model : TwoChamberModel
