@@ -73,7 +73,8 @@ def born_ensemble(models, frequencies, mesh: Mesh | None = None, *, executor=Non
 
     One kernel per frequency (:func:`cochlea.extensions.emission.born_kernel`), shared by
     every model: an ensemble of seeds costs one FE solve (``incident="fe"``, the exact first
-    order) or one WFE (``"slow wave"``) per frequency.
+    order) or one WFE per frequency (``"waves"``, the projected wave pairs, whose first order
+    is the exact one to a part quadratic in their field's error; ``"slow wave"``).
 
     Parameters
     ----------
