@@ -244,8 +244,8 @@ def _normalised_step(waves: Waves, mu: np.ndarray, k: np.ndarray):
 #: A change below this many times ``tol`` that has stopped falling is round-off, and
 #: :func:`wkb_normalise` counts the wave as converged there.
 ROUND_OFF_FLOOR = 100.0
-#: :func:`wkb_normalise`: a change at least this fraction of the previous one no longer falls
-#: (an iteration that contracts by a factor of 2 a step is still converging: not a floor).
+#: A change at least this fraction of the previous one no longer falls, for
+#: :func:`wkb_normalise` (an iteration that contracts by 2 a step still converges).
 FLOOR_RATIO = 0.9
 
 
