@@ -393,3 +393,18 @@ def test_routes_that_agree_in_phase_are_drawn_on_one_phase_curve():
     fig = plotting.emission_routes(f, [a, a * np.exp(0.01j)], ["a", "b"])
     first, second = (line.get_ydata() for line in fig.axes[1].get_lines()[:2])
     assert np.allclose(second - first, 0.01 / (2 * np.pi))
+
+
+def test_the_galerkin_band_solve_is_the_block_elimination():
+    """The reduced system solved as one band matrix equals the block elimination's solution
+    (random, diagonally dominant blocks)."""
+    from cochlea.solvers.fe import block_tridiagonal_solve
+    from cochlea.solvers.wave_field import _band_solve
+
+    rng = np.random.default_rng(3)
+    n, r = 40, 5
+    diag = rng.normal(size=(n, r, r)) + 1j * rng.normal(size=(n, r, r)) + 8 * np.eye(r)
+    upper = rng.normal(size=(n - 1, r, r)) + 1j * rng.normal(size=(n - 1, r, r))
+    rhs = rng.normal(size=(n, r)) + 1j * rng.normal(size=(n, r))
+    a, b = _band_solve(diag, upper, rhs), block_tridiagonal_solve(diag, upper, rhs)
+    assert np.abs(a - b).max() < 1e-12 * np.abs(b).max()

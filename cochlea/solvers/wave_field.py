@@ -72,7 +72,6 @@ from ..discretisation.section import cross_section
 from ..discretisation.segments import Segments, resolve, segment_stiffness, stapes_flux
 from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
-from .fe import block_tridiagonal_solve
 from .wfe import analyse
 
 __all__ = ["METHODS", "WaveField", "wave_field"]
@@ -80,7 +79,7 @@ __all__ = ["METHODS", "WaveField", "wave_field"]
 #: The reduced models of :func:`wave_field` (module docstring).
 METHODS = ("galerkin", "transfer")
 
-_gesv = scipy.linalg.lapack.get_lapack_funcs(("gesv",), dtype=np.complex128)[0]
+_gesv, _gbsv = scipy.linalg.lapack.get_lapack_funcs(("gesv", "gbsv"), dtype=np.complex128)
 
 
 @dataclass(frozen=True)
@@ -168,6 +167,32 @@ def _launched(seg: Segments, waves, m: int) -> np.ndarray:
     return np.exp(logs) @ phi.T
 
 
+def _times(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``a @ v[n]`` for every ``n`` as one product: ``a`` (k, k), ``v`` (nx, k, r)."""
+    nx, k, r = v.shape
+    return (a @ v.transpose(1, 0, 2).reshape(k, nx * r)).reshape(-1, nx, r).transpose(1, 0, 2)
+
+
+def _band_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """:func:`cochlea.solvers.fe.block_tridiagonal_solve`'s system (``diag`` (n, r, r),
+    ``upper`` (n - 1, r, r), lower blocks their transposes, ``rhs`` (n, r)) as one band
+    matrix of half-bandwidth ``2 r - 1``, solved by LAPACK ``gbsv`` (partial pivoting within
+    the band): for small blocks one call instead of one for each block row."""
+    n, r, _ = diag.shape
+    w = 2 * r - 1
+    ab = np.zeros((3 * w + 1, n * r), dtype=complex)   # rows 0..w-1: gbsv's fill-in
+    a, b = np.meshgrid(np.arange(r), np.arange(r), indexing="ij")
+    i = np.arange(n)[:, None, None] * r + a            # A[i, j] at ab[2w + i - j, j]
+    j = np.arange(n)[:, None, None] * r + b
+    ab[2 * w + i - j, j] = diag
+    ab[2 * w - r + i[:-1] - j[:-1], j[:-1] + r] = upper
+    ab[2 * w + r + j[:-1] - i[:-1], i[:-1]] = upper    # A[j + r, i]: the lower block
+    x, info = _gbsv(w, w, ab, rhs.reshape(-1), overwrite_ab=True)[2:]
+    if info:
+        raise np.linalg.LinAlgError(f"the Galerkin system is singular (gbsv info {info})")
+    return x.reshape(n, r)
+
+
 def _galerkin(seg: Segments, waves, m: int):
     """The Galerkin model's face pressures ``(nx + 1, n_face)`` and its wave amplitudes."""
     mesh = seg.mesh
@@ -184,12 +209,12 @@ def _galerkin(seg: Segments, waves, m: int):
     f = seg.fluid.astype(complex)
     ll, rr, lr = f[:nf, :nf], f[nf:, nf:], f[:nf, nf:]
     bm = seg.bm
-    diag = vt @ (ll @ v) + vbt @ bm[:, :nb, :nb] @ vb
-    diag[1:] += vt[1:] @ (rr @ v[1:]) + vbt[1:] @ bm[:-1, nb:, nb:] @ vb[1:]
-    upper = vt[:-1] @ (lr @ v[1:]) + vbt[:-1] @ bm[:-1, :nb, nb:] @ vb[1:]
+    diag = vt @ _times(ll, v) + vbt @ bm[:, :nb, :nb] @ vb
+    diag[1:] += vt[1:] @ _times(rr, v[1:]) + vbt[1:] @ bm[:-1, nb:, nb:] @ vb[1:]
+    upper = vt[:-1] @ _times(lr, v[1:]) + vbt[:-1] @ bm[:-1, :nb, nb:] @ vb[1:]
     rhs = np.zeros((nx, v.shape[2]), dtype=complex)
     rhs[0] = vt[0] @ stapes_flux(seg.model, seg.frequency, mesh)
-    c = block_tridiagonal_solve(diag, upper, rhs)
+    c = _band_solve(diag, upper, rhs)
     p = np.concatenate([np.einsum("nkr,nr->nk", v, c), np.zeros((1, nf), dtype=complex)])
     # the state [p; q] on each segment's left face, q = D~_LL p_L + D~_LR p_R, in the waves
     q = p[:-1] @ ll.T + p[1:] @ lr.T
