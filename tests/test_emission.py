@@ -381,6 +381,16 @@ def test_the_wave_pairs_name_bad_input():
                        pairs=bad)
     with pytest.raises(ValueError, match="method"):
         wave_field(FE_READING, 1000.0, SMALL, method="riccati")
+    seg = segments.segment_stiffness(FE_READING, 1000.0, SMALL)
+    other = wfe.analyse(segments.segment_stiffness(FE_READING, 1000.0, SMALL,
+                                                   centres=seg.x[1:2]), method="dense")
+    with pytest.raises(ValueError, match="first"):
+        wave_field(seg, first=other)                 # the second segment's, not the first's
+    with pytest.raises(TypeError, match="first"):
+        wave_field(seg, first=seg)
+    first = wfe.analyse(segments.segment_stiffness(FE_READING, 1000.0, SMALL,
+                                                   centres=seg.x[:1]), method="dense")
+    assert wave_field(seg, first=first).impedance == wave_field(seg).impedance
 
 
 def test_routes_that_agree_in_phase_are_drawn_on_one_phase_curve():

@@ -641,7 +641,7 @@ def born_kernel(model: BoxModel, frequency: float, mesh: Mesh | None = None, *,
             z0 = complex(cross_section(smooth, mesh).face_area @ res.pressure[0] / area)
             w, v = res.w, res.v_bm
         else:
-            smooth_field = wave_field(seg, pairs=pairs, method=method)
+            smooth_field = wave_field(seg, pairs=pairs, method=method, first=base)
             z0, w, v = smooth_field.impedance, smooth_field.w, smooth_field.v_bm
         kernel = -_bending(seg, w) / (1j * seg.omega * smooth.rho * area)
         return BornKernel(x=seg.x, kernel=_seal(kernel), load=load,

@@ -67,12 +67,12 @@ import numpy as np
 import scipy.linalg
 
 from ..base.blas import limit_threads
-from ..base.validation import _check_shapes, _freeze, _seal, check_integer
+from ..base.validation import _check_shapes, _freeze, _seal, check_instance, check_integer
 from ..discretisation.section import cross_section
-from ..discretisation.segments import Segments, resolve, segment_stiffness, stapes_flux
+from ..discretisation.segments import Segments, resolve, stapes_flux, with_plate
 from ..model.mesh import Mesh
 from ..model.parameters import BoxModel
-from .wfe import analyse
+from .wfe import Waves, analyse
 
 __all__ = ["METHODS", "WaveField", "wave_field"]
 
@@ -136,11 +136,19 @@ def _transfers(waves):
     return ff, fb, bf, bb
 
 
-def _first_waves(seg: Segments):
-    """All the waves of the first segment (the dense WFE of the stapes' end)."""
-    model, mesh = seg.model, seg.mesh
-    return analyse(segment_stiffness(model, seg.frequency, mesh,
-                                     centres=mesh.x_centres(model)[:1]), method="dense")
+def _first_waves(seg: Segments, first=None):
+    """All the waves of the first segment (the dense WFE of the stapes' end): ``first`` if
+    given (checked to be of ``seg``'s first segment), else computed."""
+    if first is not None:
+        check_instance("first", first, Waves, "the Waves of cochlea.wfe.analyse")
+        fs = first.segments
+        if (first.lam.shape != (1, seg.mesh.n_face) or fs.mesh != seg.mesh
+                or fs.model != seg.model or fs.frequency != seg.frequency
+                or fs.x[0] != seg.x[0]):
+            raise ValueError("first must hold all the waves of the first of these segments "
+                             "(analyse(..., method='dense') of that segment alone)")
+        return first
+    return analyse(with_plate(seg.model, seg, centres=seg.x[:1]), method="dense")
 
 
 def _kept(base, waves, m: int) -> np.ndarray:
@@ -153,11 +161,11 @@ def _kept(base, waves, m: int) -> np.ndarray:
     return which
 
 
-def _launched(seg: Segments, waves, m: int) -> np.ndarray:
+def _launched(seg: Segments, waves, m: int, first=None) -> np.ndarray:
     """``(nx, n_face)``: on each face the near field that the stapes drive launches in the
     first segment's other forward waves, carried as a uniform guide carries them
     (``sum_d a_d lambda_d^n phi_d``), each face's scaled to its largest term."""
-    base = _first_waves(seg)
+    base = _first_waves(seg, first)
     others = np.setdiff1d(np.arange(seg.mesh.n_face), _kept(base, waves, m))
     a = np.linalg.solve(base.q_forward[0], stapes_flux(seg.model, seg.frequency, seg.mesh))
     lam, phi = base.lam[0, others], base.phi[0][:, others]
@@ -193,7 +201,7 @@ def _band_solve(diag: np.ndarray, upper: np.ndarray, rhs: np.ndarray) -> np.ndar
     return x.reshape(n, r)
 
 
-def _galerkin(seg: Segments, waves, m: int):
+def _galerkin(seg: Segments, waves, m: int, first=None):
     """The Galerkin model's face pressures ``(nx + 1, n_face)`` and its wave amplitudes."""
     mesh = seg.mesh
     nf, nx, nb = mesh.n_face, mesh.nx, mesh.ny_bm + 1
@@ -202,7 +210,7 @@ def _galerkin(seg: Segments, waves, m: int):
     beside = np.concatenate([phi[1:2], phi[:-1]])      # face 0: the first two segments'
     # both segments' shapes and the stapes' near field, orthonormalised (all the face's
     # directions if 2 m + 1 >= n_face)
-    v = np.linalg.qr(np.concatenate([phi, beside, _launched(seg, waves, m)[:, :, None]],
+    v = np.linalg.qr(np.concatenate([phi, beside, _launched(seg, waves, m, first)[:, :, None]],
                                     axis=2))[0]
     vb = v[:, nodes]                                   # (nx, n_bm, r) on the BM's nodes
     vt, vbt = np.swapaxes(v, 1, 2), np.swapaxes(vb, 1, 2)
@@ -224,7 +232,7 @@ def _galerkin(seg: Segments, waves, m: int):
     return p, forward, backward
 
 
-def _transfer(seg: Segments, waves, m: int):
+def _transfer(seg: Segments, waves, m: int, first=None):
     """The transfer model's face pressures on the stapes face ``(n_face,)``, its wave
     amplitudes ``(nx, m)`` each, and the plate displacements ``(nx, n_plate)``."""
     model, frequency, mesh = seg.model, seg.frequency, seg.mesh
@@ -238,7 +246,7 @@ def _transfer(seg: Segments, waves, m: int):
         if info:
             raise np.linalg.LinAlgError(f"the Riccati recursion is singular at segment {n}")
     # the stapes face, in all the first segment's waves (the tracked ones matched by lambda)
-    base = _first_waves(seg)
+    base = _first_waves(seg, first)
     phi0, qf0, qb0 = base.phi[0], base.q_forward[0], base.q_backward[0]
     which = _kept(base, waves, m)
     scale = np.einsum("kj,kj->j", waves.phi[0].conj(), phi0[:, which])  # tracked = scale * base
@@ -260,7 +268,7 @@ def _transfer(seg: Segments, waves, m: int):
 @limit_threads
 def wave_field(model: BoxModel | Segments, frequency: float | None = None,
                mesh: Mesh | None = None, *, pairs: int = 2,
-               method: str = "galerkin") -> WaveField:
+               method: str = "galerkin", first: Waves | None = None) -> WaveField:
     """The response to a unit stapes velocity from ``pairs`` WFE wave pairs (module).
 
     Parameters
@@ -279,6 +287,9 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
         in the kept waves' shapes of the segments beside it and the stapes' near field, and
         the segments' equations projected on them; ``"transfer"``, the kept waves'
         amplitudes carried across the faces by the left eigenvectors (module docstring).
+    first : Waves, optional
+        All the waves of the first segment (:func:`cochlea.solvers.wfe.analyse` of it alone,
+        ``method="dense"``), if already computed: both models meet the stapes in them.
 
     Returns
     -------
@@ -305,10 +316,10 @@ def wave_field(model: BoxModel | Segments, frequency: float | None = None,
     waves = analyse(seg, n_waves=m)
     area = cross_section(model, mesh).face_area
     if method == "galerkin":
-        p, forward, backward = _galerkin(seg, waves, m)
+        p, forward, backward = _galerkin(seg, waves, m, first)
         p0, w = p[0], seg.bm_displacement(p[:-1], p[1:])
     else:
-        p0, forward, backward, w = _transfer(seg, waves, m)
+        p0, forward, backward, w = _transfer(seg, waves, m, first)
     return WaveField(x=seg.x, forward=_seal(forward), backward=_seal(backward), w=_seal(w),
                      v_bm=_seal(seg.modal_velocity(w)), impedance=complex(area @ p0 / area.sum()),
                      segments=seg, method=method)
