@@ -151,14 +151,15 @@ def _first_waves(seg: Segments, first=None):
     return analyse(with_plate(seg.model, seg, centres=seg.x[:1]), method="dense")
 
 
-def _kept(base, waves, m: int) -> np.ndarray:
-    """Which of the first segment's waves (``base``) are the ``m`` tracked ones, by lambda."""
+def _kept(base, waves, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Which of the first segment's waves (``base``) are the ``m`` tracked ones, by lambda,
+    and the phase that makes each: ``waves.phi[0][:, j] = scale[j] * base.phi[0][:, which[j]]``."""
     which = np.array([np.argmin(np.abs(base.lam[0] - waves.lam[0, j])) for j in range(m)])
     scale = np.einsum("kj,kj->j", waves.phi[0].conj(), base.phi[0][:, which])
     if len(set(which)) < m or np.any(np.abs(np.abs(scale) - 1) > 1e-6):
         raise RuntimeError(f"the {m} tracked waves of the first segment are not {m} distinct "
                            "waves of its full set (a degenerate pair?): ask for fewer pairs")
-    return which
+    return which, scale
 
 
 def _launched(seg: Segments, waves, m: int, first=None) -> np.ndarray:
@@ -166,7 +167,7 @@ def _launched(seg: Segments, waves, m: int, first=None) -> np.ndarray:
     first segment's other forward waves, carried as a uniform guide carries them
     (``sum_d a_d lambda_d^n phi_d``), each face's scaled to its largest term."""
     base = _first_waves(seg, first)
-    others = np.setdiff1d(np.arange(seg.mesh.n_face), _kept(base, waves, m))
+    others = np.setdiff1d(np.arange(seg.mesh.n_face), _kept(base, waves, m)[0])
     a = np.linalg.solve(base.q_forward[0], stapes_flux(seg.model, seg.frequency, seg.mesh))
     lam, phi = base.lam[0, others], base.phi[0][:, others]
     with np.errstate(divide="ignore"):                 # a wave the drive does not launch
@@ -248,8 +249,7 @@ def _transfer(seg: Segments, waves, m: int, first=None):
     # the stapes face, in all the first segment's waves (the tracked ones matched by lambda)
     base = _first_waves(seg, first)
     phi0, qf0, qb0 = base.phi[0], base.q_forward[0], base.q_backward[0]
-    which = _kept(base, waves, m)
-    scale = np.einsum("kj,kj->j", waves.phi[0].conj(), phi0[:, which])  # tracked = scale * base
+    which, scale = _kept(base, waves, m)
     back = np.zeros((mesh.n_face, mesh.n_face), dtype=complex)
     back[np.ix_(which, which)] = rho[0] * scale[None, :] / scale[:, None]
     a0 = np.linalg.solve(qf0 + qb0 @ back, stapes_flux(model, frequency, mesh))
